@@ -1,0 +1,42 @@
+"""The paper's environments and benchmark suites, by name, with their PPO presets.
+
+Importing registers ``PerlinRL/ExplorationBox-v0``, ``PerlinRL/MazeStatic-v0`` and
+``PerlinRL/MazeRandomGoal-v0`` with gymnasium. Env ids are ``"<suite>/<task>"``, e.g.
+``"dmc/cartpole-swingup_sparse"``; ``make_env`` also takes any gymnasium id. See docs/envs.md.
+"""
+
+from perlin_rl.envs.factory import make_env, make_single_env
+from perlin_rl.envs.presets import (
+    PAPER_NOISES,
+    TABLES,
+    MetaWorldClipSchedule,
+    PresetTable,
+    noise_kwargs,
+    normalization,
+    preset,
+    table,
+)
+from perlin_rl.envs.registration import REGISTERED_IDS, register_envs
+from perlin_rl.envs.suites import SUITE_SPECS, SUITES, Suite, actions_are, get_suite, suite_of
+
+register_envs()
+
+__all__ = [
+    "PAPER_NOISES",
+    "REGISTERED_IDS",
+    "SUITES",
+    "SUITE_SPECS",
+    "TABLES",
+    "MetaWorldClipSchedule",
+    "PresetTable",
+    "Suite",
+    "actions_are",
+    "get_suite",
+    "make_env",
+    "make_single_env",
+    "noise_kwargs",
+    "normalization",
+    "preset",
+    "suite_of",
+    "table",
+]

@@ -1,0 +1,104 @@
+"""Build any env of the suites, or any gymnasium env, by id as a seeded SB3 VecEnv.
+
+Dict observations are flattened for MlpPolicy; normalisation follows the suite's preset.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
+
+from perlin_rl.envs.presets import normalization
+from perlin_rl.envs.suites import SUITES, Suite, resolve, suite_of
+from perlin_rl.envs.wrappers import SuccessInfo
+
+
+def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]) -> gym.Env:
+    if suite is None:
+        try:
+            return gym.make(task, **env_kwargs)
+        except gym.error.Error as err:
+            known = "; ".join(f"{name}: {', '.join(ids)}" for name, ids in SUITES.items())
+            raise ValueError(
+                f"unknown env '{task}' ({err}); use a gymnasium id or one of the suites' "
+                f"ids: {known}"
+            ) from err
+    suite.check_installed()
+    if suite.name == "pybullet":
+        from perlin_rl.envs.pybullet_compat import make_bullet_env
+
+        return make_bullet_env(task)
+    if suite.name == "metaworld":
+        from perlin_rl.envs.metaworld_compat import make_metaworld_env
+
+        return make_metaworld_env(task, seed)
+    if suite.name == "dmc":
+        import shimmy  # noqa: F401  registers dm_control/* with gymnasium
+    if suite.name == "mujocomaze":
+        import gymnasium_robotics
+
+        gym.register_envs(gymnasium_robotics)
+        return SuccessInfo(gym.make(suite.gym_id(task), **env_kwargs))
+    return gym.make(suite.gym_id(task), **env_kwargs)
+
+
+def make_single_env(env_id: str, seed: int = 0, **env_kwargs: Any) -> gym.Env:
+    """One env of an id, observations flattened, its action space seeded (not yet reset).
+
+    :param env_id: ``"<suite>/<task>"`` (see ``SUITES``) or any gymnasium id.
+    :param seed: seeds the action space (and Meta-World's task variations); the env itself is
+        seeded by its first ``reset(seed=...)``, which the VecEnv of :func:`make_env` does.
+    :param env_kwargs: keyword arguments of ``gymnasium.make``.
+    :raises ValueError: an unknown env id, listing the suites' ids.
+    :raises ImportError: a suite's dependency missing, naming the ``pip install``.
+    """
+    suite, task = resolve(env_id)
+    env = _build(suite, task, seed, env_kwargs)
+    if isinstance(env.observation_space, gym.spaces.Dict):
+        env = gym.wrappers.FlattenObservation(env)
+    env.action_space.seed(seed)
+    return env
+
+
+def make_env(
+    env_id: str,
+    n_envs: int = 1,
+    seed: int = 0,
+    normalize: bool | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    monitor: bool = True,
+) -> VecEnv:
+    """``n_envs`` copies of an env in an SB3 ``DummyVecEnv``, env ``i`` seeded with ``seed + i``.
+
+    :param env_id: ``"<suite>/<task>"`` (see ``SUITES``) or any gymnasium id (a suite's own
+        gymnasium id gets that suite's normalisation; others the base table's).
+    :param n_envs: the number of envs; the presets assume 4.
+    :param seed: env ``i`` is reset with ``seed + i`` and its action space seeded likewise.
+    :param normalize: None: as the suite's preset says (:func:`normalization`: observations and
+        rewards for every table); True: the same settings whatever the suite; False: raw.
+    :param env_kwargs: keyword arguments of ``gymnasium.make`` for each env.
+    :param monitor: wrap each env in SB3's ``Monitor`` (episode returns and lengths, and
+        ``is_success`` where the env reports it).
+    :raises ValueError: an unknown env id, or ``n_envs < 1``.
+    """
+    if n_envs < 1:
+        raise ValueError(f"n_envs={n_envs} must be at least 1")
+    resolve(env_id)
+    kwargs = dict(env_kwargs or {})
+
+    def thunk(i: int) -> Callable[[], gym.Env]:
+        def build() -> gym.Env:
+            env = make_single_env(env_id, seed + i, **kwargs)
+            return Monitor(env, info_keywords=()) if monitor else env
+
+        return build
+
+    venv: VecEnv = DummyVecEnv([thunk(i) for i in range(n_envs)])
+    venv.seed(seed)
+    if normalize is False:
+        return venv
+    return VecNormalize(venv, **normalization(suite_of(env_id)))

@@ -1,0 +1,355 @@
+"""Where the runs of a sweep execute: in-process, in local spawned processes, or as Ray tasks.
+
+Every backend runs `execute(run_fn, config, out)` and hands its Outcome back to the driver.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import socket
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from pathlib import Path
+from typing import Any, Protocol
+from urllib.parse import urlsplit
+
+from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.store import EvalRecord
+
+BACKENDS = ("local", "ray")
+RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]
+RAY_CONNECT_TIMEOUT = 5.0
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a run gives back to the driver.
+
+    :param run_id: the run
+    :param records: its records, None if it failed
+    :param error: the traceback or the reason it failed, None on success
+    :param wall_time: seconds the run took, None if unknown (its worker died)
+    """
+
+    run_id: str
+    records: list[EvalRecord] | None
+    error: str | None
+    wall_time: float | None
+
+
+def execute(run_fn: RunFn, config: RunConfig, out: Path | None) -> Outcome:
+    """Run one config in this process and capture its records or its error.
+
+    Torch gets one thread: the harness's parallelism is across runs, and PPO's small MLPs
+    are fastest on one thread anyway; it also makes every backend compute the same numbers.
+
+    :param run_fn: the training function, e.g. `perlin_rl.experiments.run.run_training`
+    :param config: the run
+    :param out: the sweep's output dir (TensorBoard logs, models), or None
+    :return: the outcome
+    """
+    import torch
+
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    try:
+        records = list(run_fn(config, out))
+    except Exception:
+        return Outcome(config.run_id, None, traceback.format_exc(), time.perf_counter() - start)
+    return Outcome(config.run_id, records, None, time.perf_counter() - start)
+
+
+class Backend(Protocol):
+    """The protocol the sweep driver uses to execute runs."""
+
+    capacity: int
+    interruptible: bool
+
+    def submit(self, config: RunConfig) -> None:
+        """Start a run."""
+
+    def active(self) -> list[str]:
+        """Return the run ids started and not yet returned."""
+
+    def wait(self, timeout: float) -> list[Outcome]:
+        """Return the outcomes of runs that ended, waiting at most `timeout` seconds."""
+
+    def cancel(self) -> list[str]:
+        """Stop every active run and return their ids."""
+
+    def close(self) -> None:
+        """Release the backend's resources."""
+
+
+class InlineBackend:
+    """Runs one config at a time in this process (what `perlin-rl train` uses).
+
+    :param run_fn: the training function
+    :param out: the output dir passed to it
+    """
+
+    capacity = 1
+    # Ctrl-C raises KeyboardInterrupt inside the run itself.
+    interruptible = False
+
+    def __init__(self, run_fn: RunFn, out: Path | None) -> None:
+        self._run_fn, self._out = run_fn, out
+        self._queued: list[RunConfig] = []
+
+    def submit(self, config: RunConfig) -> None:
+        """Queue a run; it executes in the next `wait`."""
+        self._queued.append(config)
+
+    def active(self) -> list[str]:
+        """Return the queued run ids."""
+        return [config.run_id for config in self._queued]
+
+    def wait(self, timeout: float) -> list[Outcome]:
+        """Execute the queued runs and return their outcomes."""
+        outcomes = [execute(self._run_fn, config, self._out) for config in self._queued]
+        self._queued.clear()
+        return outcomes
+
+    def cancel(self) -> list[str]:
+        """Drop the queued runs."""
+        ids = self.active()
+        self._queued.clear()
+        return ids
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def _child(conn: Connection, run_fn: RunFn, config: RunConfig, out: Path | None) -> None:
+    # The driver alone decides when to stop: a terminal's Ctrl-C also reaches this process.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    outcome = execute(run_fn, config, out)
+    try:
+        conn.send(outcome)
+    finally:
+        conn.close()
+
+
+class LocalBackend:
+    """Runs each config in its own spawned process, at most `workers` at a time.
+
+    A fresh process per run isolates runs from each other (global RNGs, registries, leaks)
+    and makes a dying worker (OOM, kill -9) the failure of exactly its run.
+
+    :param workers: processes at once
+    :param run_fn: the training function (picklable: a module-level function)
+    :param out: the output dir passed to it
+    """
+
+    interruptible = True
+
+    def __init__(self, workers: int, run_fn: RunFn, out: Path | None) -> None:
+        self.capacity = workers
+        self._run_fn, self._out = run_fn, out
+        self._context = multiprocessing.get_context("spawn")
+        self._procs: dict[str, tuple[Any, Connection]] = {}
+
+    def submit(self, config: RunConfig) -> None:
+        """Start a process for the run."""
+        receiver, sender = self._context.Pipe(duplex=False)
+        process = self._context.Process(
+            target=_child, args=(sender, self._run_fn, config, self._out), name=config.run_id
+        )
+        process.start()
+        sender.close()
+        self._procs[config.run_id] = (process, receiver)
+
+    def active(self) -> list[str]:
+        """Return the runs whose process has not been collected."""
+        return list(self._procs)
+
+    def wait(self, timeout: float) -> list[Outcome]:
+        """Collect the runs that sent their outcome or whose process died."""
+        handles = [h for proc, conn in self._procs.values() for h in (conn, proc.sentinel)]
+        if not handles:
+            return []
+        ready = set(wait(handles, timeout))
+        outcomes = []
+        for run_id, (process, conn) in list(self._procs.items()):
+            if conn not in ready and process.sentinel not in ready:
+                continue
+            outcome = None
+            try:
+                if conn.poll():
+                    outcome = conn.recv()
+            except (EOFError, OSError):
+                pass
+            if outcome is None:
+                process.join(timeout=1.0)
+                if process.is_alive():
+                    continue
+                reason = f"worker process died with exit code {process.exitcode}"
+                outcome = Outcome(run_id, None, reason, None)
+            process.join()
+            conn.close()
+            del self._procs[run_id]
+            outcomes.append(outcome)
+        return outcomes
+
+    def cancel(self) -> list[str]:
+        """Terminate every running process."""
+        ids = list(self._procs)
+        for process, _ in self._procs.values():
+            process.terminate()
+        for process, conn in self._procs.values():
+            process.join(timeout=10.0)
+            if process.is_alive():
+                process.kill()
+                process.join()
+            conn.close()
+        self._procs.clear()
+        return ids
+
+    def close(self) -> None:
+        """Terminate what still runs."""
+        self.cancel()
+
+
+def check_ray_address(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
+    """Check that a Ray address answers, quickly, before handing it to `ray.init`.
+
+    :param address: "auto", "host:port" (a cluster's GCS) or "ray://host:port" (Ray client)
+    :param timeout: seconds to wait for a TCP connection
+    :raises ValueError: if the address is malformed or nothing answers there
+    """
+    if address == "auto":
+        return
+    parts = urlsplit(address if "://" in address else f"ray://{address}")
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host, port = None, None
+    if not host or port is None:
+        raise ValueError(f"bad Ray address {address!r}; use host:port, ray://host:port or auto")
+    try:
+        with socket.create_connection((host, port), timeout=timeout):
+            pass
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise ValueError(f"Ray address {address!r} does not answer ({reason})") from None
+
+
+class RayBackend:
+    """Runs each config as a Ray task with one CPU.
+
+    With an address it joins that cluster (which must have perlin-rl installed, and a shared
+    output dir for TensorBoard logs and models); without one it uses the Ray this process
+    already initialised, or starts a local one with `workers` CPUs.
+
+    :param workers: tasks in flight at once; None = the cluster's CPUs
+    :param run_fn: the training function (importable on the workers)
+    :param out: the output dir passed to it
+    :param address: the Ray cluster, None = local
+    """
+
+    interruptible = True
+
+    def __init__(
+        self, workers: int | None, run_fn: RunFn, out: Path | None, address: str | None = None
+    ) -> None:
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+        import ray
+
+        self._ray = ray
+        self._owns = not ray.is_initialized()
+        if self._owns:
+            if address is not None:
+                check_ray_address(address)
+            try:
+                ray.init(
+                    address=address,
+                    num_cpus=None if address is not None else (workers or os.cpu_count()),
+                    include_dashboard=False,
+                    log_to_driver=False,
+                    configure_logging=False,
+                )
+            except ConnectionError as error:
+                raise ValueError(f"cannot connect to Ray at {address!r}: {error}") from None
+        self.capacity = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        self._task = ray.remote(num_cpus=1, max_retries=0)(execute)
+        self._run_fn, self._out = run_fn, out
+        self._refs: dict[Any, str] = {}
+
+    def submit(self, config: RunConfig) -> None:
+        """Submit the run as a task."""
+        self._refs[self._task.remote(self._run_fn, config, self._out)] = config.run_id
+
+    def active(self) -> list[str]:
+        """Return the runs whose task has not been collected."""
+        return list(self._refs.values())
+
+    def wait(self, timeout: float) -> list[Outcome]:
+        """Collect the tasks that finished."""
+        if not self._refs:
+            return []
+        ready, rest = self._ray.wait(list(self._refs), num_returns=1, timeout=timeout)
+        if ready and rest:
+            ready += self._ray.wait(rest, num_returns=len(rest), timeout=0)[0]
+        outcomes = []
+        for ref in ready:
+            run_id = self._refs.pop(ref)
+            try:
+                outcomes.append(self._ray.get(ref))
+            except self._ray.exceptions.RayError as error:
+                outcomes.append(Outcome(run_id, None, f"Ray task failed: {error}", None))
+        return outcomes
+
+    def cancel(self) -> list[str]:
+        """Cancel every task in flight."""
+        ids = list(self._refs.values())
+        for ref in self._refs:
+            self._ray.cancel(ref, force=True)
+        self._refs.clear()
+        return ids
+
+    def close(self) -> None:
+        """Cancel what still runs; shut Ray down if this backend started it."""
+        self.cancel()
+        if self._owns:
+            self._ray.shutdown()
+
+
+def check_backend(name: str, workers: int | None, ray_address: str | None) -> None:
+    """Check backend arguments before a sweep touches its store.
+
+    :param name: "local" or "ray"
+    :param workers: runs at once, None = default
+    :param ray_address: a Ray cluster address, None = local
+    :raises ValueError: naming the bad argument
+    """
+    if name not in BACKENDS:
+        raise ValueError(f"unknown backend {name!r}; choose one of: {', '.join(BACKENDS)}")
+    if workers is not None and workers <= 0:
+        raise ValueError(f"workers must be > 0, got {workers}")
+    if ray_address is not None:
+        if name != "ray":
+            raise ValueError("a Ray address needs the ray backend (--backend ray)")
+        check_ray_address(ray_address)
+
+
+def make_backend(
+    name: str, workers: int | None, run_fn: RunFn, out: Path | None, ray_address: str | None
+) -> LocalBackend | RayBackend:
+    """Build a sweep backend by name.
+
+    :param name: "local" or "ray"
+    :param workers: runs at once (> 0); None = the CPU count (local) or the cluster's CPUs (ray)
+    :param run_fn: the training function
+    :param out: the output dir
+    :param ray_address: the Ray cluster (ray only)
+    :return: the backend
+    """
+    check_backend(name, workers, ray_address)
+    if name == "local":
+        return LocalBackend(workers or os.cpu_count() or 1, run_fn, out)
+    return RayBackend(workers, run_fn, out, ray_address)

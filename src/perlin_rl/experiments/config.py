@@ -1,0 +1,447 @@
+"""Validated configs of one training run and of a sweep, YAML loading and `--set` overrides.
+
+A run is one (env, noise, seed) with its settings; the hash of its resolved config is stable.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import json
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from functools import cache
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+GSDE = "gsde"
+# make_model takes only `sde_sample_freq` from the noise_kwargs of gSDE (issue 3's contract).
+GSDE_KWARGS = ("sde_sample_freq",)
+ModelT = TypeVar("ModelT", bound="RunSettings")
+_NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
+# Arguments of PPO that the harness sets itself, so a config may not.
+_RESERVED_PPO_ARGS = frozenset(
+    {"self", "policy", "env", "seed", "tensorboard_log", "verbose", "_init_setup_model"}
+    | {"use_sde", "sde_sample_freq"}
+)
+_RESERVED_POLICY_ARGS = frozenset(
+    {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
+)
+
+
+def noise_kinds() -> tuple[str, ...]:
+    """Return every noise kind a run accepts: the kinds of `perlin_rl.noise` and gSDE.
+
+    :return: the kinds, in the order of `perlin_rl.noise.NOISE_KINDS`, then "gsde"
+    """
+    from perlin_rl.noise import NOISE_KINDS
+
+    return (*NOISE_KINDS, GSDE)
+
+
+@cache
+def ppo_arguments() -> tuple[str, ...]:
+    """Return the PPO arguments a config may set in `algo_kwargs`.
+
+    :return: the names of `stable_baselines3.PPO.__init__` minus those the harness sets
+    """
+    from stable_baselines3 import PPO
+
+    return tuple(p for p in inspect.signature(PPO).parameters if p not in _RESERVED_PPO_ARGS)
+
+
+@cache
+def policy_arguments() -> tuple[str, ...]:
+    """Return the policy arguments a config may set in `algo_kwargs.policy_kwargs`.
+
+    :return: the names of `ActorCriticPolicy.__init__` minus those the harness sets
+    """
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    names = inspect.signature(ActorCriticPolicy).parameters
+    return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
+
+
+def _choose(kind: str, value: object, allowed: Iterable[str]) -> ValueError:
+    return ValueError(f"unknown {kind} {value!r}; choose one of: {', '.join(allowed)}")
+
+
+class NoiseSpec(BaseModel):
+    """One noise arm of a comparison: a label, a noise kind and its parameters.
+
+    A sweep may hold several arms of the same kind (a `k_speed` sensitivity study); the
+    label tells them apart in the store and the report. A plain string `"perlin"` is the arm
+    `NoiseSpec(name="perlin", kind="perlin")`.
+
+    :param name: the label of the arm (letters, digits, `_ . + -`)
+    :param kind: a kind of `perlin_rl.noise.NOISE_KINDS` or "gsde"
+    :param noise_kwargs: parameters of the noise process, e.g. `{"k_speed": 0.1}`
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str
+    kind: str
+    noise_kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_string(cls, value: Any) -> Any:
+        if isinstance(value, str):
+            return {"name": value, "kind": value}
+        if isinstance(value, Mapping) and "name" not in value and "kind" in value:
+            return {**value, "name": value["kind"]}
+        return value
+
+    @field_validator("name")
+    @classmethod
+    def _check_name(cls, name: str) -> str:
+        if not _NAME_PATTERN.match(name):
+            raise ValueError(f"noise name {name!r} may hold only letters, digits and _ . + -")
+        return name
+
+    @field_validator("kind")
+    @classmethod
+    def _check_kind(cls, kind: str) -> str:
+        if kind not in noise_kinds():
+            raise _choose("noise", kind, noise_kinds())
+        return kind
+
+    @model_validator(mode="after")
+    def _check_noise_kwargs(self) -> NoiseSpec:
+        if self.kind == GSDE:
+            for key in self.noise_kwargs:
+                if key not in GSDE_KWARGS:
+                    raise _choose("noise_kwargs key of gsde", key, GSDE_KWARGS)
+            return self
+        from perlin_rl.noise import make_noise
+
+        try:
+            make_noise(self.kind, shape=(1, 1), seed=0, **self.noise_kwargs)
+        except TypeError as error:
+            raise ValueError(f"bad noise_kwargs of {self.kind!r}: {error}") from None
+        return self
+
+
+class RunSettings(BaseModel):
+    """The settings shared by every run of a sweep.
+
+    :param timesteps: environment steps of training, summed over the parallel envs
+    :param n_envs: parallel training envs (the paper uses 4 everywhere, appendix C)
+    :param eval_every: environment steps between two evaluations (also one at 0 and at the end)
+    :param eval_episodes: episodes per evaluation, deterministic and stochastic each
+    :param algo_kwargs: PPO arguments over the suite preset (`policy_kwargs` merged key-wise)
+    :param normalize: VecNormalize of observations and rewards; None = the suite preset
+    :param save_model: save the final model (and normalisation statistics) under DIR/models/
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    timesteps: int = Field(default=1_000_000, gt=0)
+    n_envs: int = Field(default=4, gt=0)
+    eval_every: int = Field(default=10_000, gt=0)
+    eval_episodes: int = Field(default=10, gt=0)
+    algo_kwargs: dict[str, Any] = Field(default_factory=dict)
+    normalize: bool | None = None
+    save_model: bool = False
+
+    @field_validator("algo_kwargs")
+    @classmethod
+    def _check_algo_kwargs(cls, algo_kwargs: dict[str, Any]) -> dict[str, Any]:
+        for key in algo_kwargs:
+            if key not in ppo_arguments():
+                raise _choose("PPO argument", key, ppo_arguments())
+        policy_kwargs = algo_kwargs.get("policy_kwargs") or {}
+        if not isinstance(policy_kwargs, Mapping):
+            raise ValueError(f"policy_kwargs must be a mapping, got {policy_kwargs!r}")
+        for key in policy_kwargs:
+            if key not in policy_arguments():
+                raise _choose("policy argument", key, policy_arguments())
+        return algo_kwargs
+
+
+class RunConfig(RunSettings):
+    """The full config of one training run: an env, a noise arm, a seed and the settings.
+
+    :param env: a gymnasium env id known to `perlin_rl.envs`
+    :param noise: the noise arm
+    :param seed: the seed of the model, the noise and the envs (>= 0)
+    """
+
+    env: str
+    noise: NoiseSpec
+    seed: int = Field(ge=0)
+
+    @field_validator("env")
+    @classmethod
+    def _check_env(cls, env: str) -> str:
+        from perlin_rl.envs import suite_of
+
+        suite_of(env)
+        return env
+
+    @property
+    def suite(self) -> str:
+        """The suite the env belongs to."""
+        from perlin_rl.envs import suite_of
+
+        return suite_of(self.env)
+
+    @property
+    def run_id(self) -> str:
+        """The key of the run in the store: `env:noise:seed`."""
+        return f"{self.env}:{self.noise.name}:{self.seed}"
+
+    def resolved_algo_kwargs(self) -> dict[str, Any]:
+        """Return the PPO arguments of the run: the suite preset under `algo_kwargs`.
+
+        :return: a new dict; `policy_kwargs` of the preset and the config are merged key-wise
+        """
+        from perlin_rl.envs import preset
+
+        return merge(preset(self.suite, noise=self.noise.kind), self.algo_kwargs)
+
+    def resolved(self) -> dict[str, Any]:
+        """Return the JSON form of everything that determines the run, preset included.
+
+        :return: the config fields and the resolved PPO arguments (classes as dotted names)
+        """
+        return {
+            "config": self.model_dump(mode="json"),
+            "suite": self.suite,
+            "ppo": jsonable(self.resolved_algo_kwargs()),
+        }
+
+
+class SweepConfig(RunSettings):
+    """A grid of runs: every env of the suites and envs, every noise arm, every seed.
+
+    :param suites: names of `perlin_rl.envs.SUITES` whose envs are run
+    :param envs: more env ids (after the suites' envs; duplicates are dropped)
+    :param noises: the noise arms, kinds as strings or NoiseSpec mappings
+    :param seeds: a count N (seeds 0..N-1) or an explicit list of seeds >= 0
+    """
+
+    suites: list[str] = Field(default_factory=list)
+    envs: list[str] = Field(default_factory=list)
+    noises: list[NoiseSpec] = Field(min_length=1)
+    seeds: list[int] = Field(min_length=1)
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seed_count(cls, seeds: Any) -> Any:
+        if isinstance(seeds, int) and not isinstance(seeds, bool):
+            if seeds <= 0:
+                raise ValueError(f"the number of seeds must be > 0, got {seeds}")
+            return list(range(seeds))
+        return seeds
+
+    @field_validator("seeds")
+    @classmethod
+    def _check_seeds(cls, seeds: list[int]) -> list[int]:
+        if any(seed < 0 for seed in seeds) or len(set(seeds)) != len(seeds):
+            raise ValueError(f"seeds must be distinct and >= 0, got {seeds}")
+        return seeds
+
+    @field_validator("suites")
+    @classmethod
+    def _check_suites(cls, suites: list[str]) -> list[str]:
+        from perlin_rl.envs import SUITES
+
+        for suite in suites:
+            if suite not in SUITES:
+                raise _choose("suite", suite, SUITES)
+        return suites
+
+    @field_validator("envs")
+    @classmethod
+    def _check_envs(cls, envs: list[str]) -> list[str]:
+        from perlin_rl.envs import suite_of
+
+        for env in envs:
+            suite_of(env)
+        return envs
+
+    @model_validator(mode="after")
+    def _check_grid(self) -> SweepConfig:
+        if not self.all_envs():
+            raise ValueError("a sweep needs at least one env: give suites or envs")
+        names = [noise.name for noise in self.noises]
+        if len(set(names)) != len(names):
+            raise ValueError(f"noise names must be distinct, got {names}")
+        return self
+
+    def all_envs(self) -> list[str]:
+        """Return the env ids of the sweep: the suites' envs, then `envs`, without repeats.
+
+        :return: the env ids in sweep order
+        """
+        from perlin_rl.envs import SUITES
+
+        ids = [env for suite in self.suites for env in SUITES[suite]] + list(self.envs)
+        return list(dict.fromkeys(ids))
+
+    def runs(self) -> list[RunConfig]:
+        """Return every run of the grid, env-major, then noise, then seed.
+
+        :return: the run configs
+        """
+        settings = RunSettings.model_fields
+        common = {name: getattr(self, name) for name in settings}
+        return [
+            RunConfig(env=env, noise=noise, seed=seed, **common)
+            for env in self.all_envs()
+            for noise in self.noises
+            for seed in self.seeds
+        ]
+
+
+def merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
+    """Merge `update` over `base`, recursing into mappings present in both.
+
+    :param base: the defaults
+    :param update: the values that win
+    :return: a new dict
+    """
+    merged = dict(base)
+    for key, value in update.items():
+        if isinstance(value, Mapping) and isinstance(merged.get(key), Mapping):
+            merged[key] = merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def jsonable(value: Any) -> Any:
+    """Return a JSON-safe form of a config value; classes and functions become dotted names.
+
+    :param value: a config value (mappings, sequences, scalars, classes, callables)
+    :return: the value with only dicts, lists, strings, numbers, booleans and None
+    """
+    if isinstance(value, Mapping):
+        return {str(key): jsonable(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(item) for item in value]
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    if hasattr(value, "item") and callable(value.item):
+        return value.item()
+    if hasattr(value, "__qualname__"):
+        return f"{value.__module__}.{value.__qualname__}"
+    return repr(value)
+
+
+def config_hash(document: Any) -> str:
+    """Return a stable hash of a JSON-safe document (key order does not matter).
+
+    :param document: dicts, lists and scalars
+    :return: the first 16 hex digits of the SHA-256 of its canonical JSON
+    """
+    text = json.dumps(document, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def parse_assignments(assignments: Sequence[str]) -> dict[str, Any]:
+    """Parse `--set key=value` assignments into a nested dict.
+
+    Dotted keys nest (`algo_kwargs.n_steps=64`); values are YAML (`64` is an int, `[64, 64]`
+    a list, `true` a bool, anything else a string).
+
+    :param assignments: the `key=value` strings
+    :return: the nested dict of the values
+    """
+    result: dict[str, Any] = {}
+    for assignment in assignments:
+        key, sep, text = assignment.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set expects key=value, got {assignment!r}")
+        try:
+            value = yaml.safe_load(text) if text.strip() else ""
+        except yaml.YAMLError:
+            raise ValueError(f"--set {key}: cannot parse value {text!r}") from None
+        *parents, leaf = key.strip().split(".")
+        node = result
+        for parent in parents:
+            node = node.setdefault(parent, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"--set {key}: {parent!r} is set to a value and a mapping")
+        node[leaf] = value
+    return result
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a config mapping from a YAML file.
+
+    :param path: the file
+    :return: its top-level mapping (empty for an empty file)
+    """
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text()) or {}
+    except OSError as error:
+        raise ValueError(f"cannot read config {str(path)!r}: {error.strerror}") from None
+    except yaml.YAMLError as error:
+        first = str(error).splitlines()[0]
+        raise ValueError(f"config {str(path)!r} is not valid YAML: {first}") from None
+    if not isinstance(document, dict):
+        raise ValueError(f"config {str(path)!r} must hold a mapping, got {type(document).__name__}")
+    return document
+
+
+def build_sweep_config(
+    file: str | Path | None = None,
+    values: Mapping[str, Any] | None = None,
+    assignments: Sequence[str] = (),
+) -> SweepConfig:
+    """Build a sweep config from a YAML file, then command-line values, then `--set`.
+
+    :param file: a YAML file of SweepConfig fields, or None
+    :param values: fields given by command-line flags (None values are ignored)
+    :param assignments: `key=value` overrides, applied last
+    :return: the validated config
+    """
+    raw = load_yaml(file) if file is not None else {}
+    raw = merge(raw, {key: value for key, value in (values or {}).items() if value is not None})
+    raw = merge(raw, parse_assignments(assignments))
+    return validate(SweepConfig, raw)
+
+
+def validate(model: type[ModelT], raw: Mapping[str, Any]) -> ModelT:
+    """Validate a raw mapping into a config model, with one-line errors.
+
+    :param model: SweepConfig or RunConfig
+    :param raw: the fields
+    :return: the model
+    :raises ValueError: naming the bad key and the allowed ones, or the bad value
+    """
+    try:
+        return model.model_validate(dict(raw))
+    except ValidationError as error:
+        raise ValueError(_describe(model, error)) from None
+
+
+def _describe(model: type[BaseModel], error: ValidationError) -> str:
+    first = error.errors()[0]
+    loc = ".".join(str(part) for part in first["loc"])
+    if first["type"] == "extra_forbidden":
+        allowed = _fields_at(model, first["loc"][:-1])
+        hint = ""
+        if len(first["loc"]) == 1 and first["loc"][0] in ppo_arguments():
+            hint = f" (PPO arguments go under algo_kwargs, e.g. algo_kwargs.{loc})"
+        return f"unknown config key {loc!r}; choose one of: {', '.join(allowed)}{hint}"
+    message = first["msg"].removeprefix("Value error, ")
+    if first["type"] == "missing":
+        return f"missing config key {loc!r}"
+    if first["type"] == "value_error":
+        return message if not loc else f"{loc}: {message}"
+    return f"bad value {first.get('input')!r} for config key {loc!r}: {message}"
+
+
+def _fields_at(model: type[BaseModel], loc: Sequence[str | int]) -> list[str]:
+    # Only the noise arms nest a model; any other location is a top-level field.
+    if loc and loc[0] == "noises":
+        return list(NoiseSpec.model_fields)
+    return list(model.model_fields)

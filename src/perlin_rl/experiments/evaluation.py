@@ -1,0 +1,213 @@
+"""Periodic evaluation of a training run and the records of its training rollouts.
+
+An SB3 callback: every `eval_every` steps it evaluates on separate envs; per rollout it
+records the training episodes' returns and the mean squared jerk of the executed actions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnv, sync_envs_normalization
+
+from perlin_rl.experiments.store import EvalRecord
+
+# Finite differences from an action to its jerk (appendix B.1).
+_DIFFERENCES = {"acceleration": 1, "velocity": 2}
+
+
+class JerkMeter:
+    """Mean squared jerk of the actions of several envs, fed one step at a time.
+
+    Jerks are never taken across an episode boundary. The squared jerk is averaged over action
+    dimensions, pooled over the steps of each env, then averaged over envs, as
+    `perlin_rl.metrics.mean_squared_jerk` does on one episode (dt = 1 step).
+
+    :param n_envs: number of envs
+    :param actions_are: "acceleration" (one difference) or "velocity" (two)
+    """
+
+    def __init__(self, n_envs: int, actions_are: str) -> None:
+        if actions_are not in _DIFFERENCES:
+            raise ValueError(
+                f"unknown actions_are {actions_are!r}; choose one of: {', '.join(_DIFFERENCES)}"
+            )
+        self.n_envs = n_envs
+        self.order = _DIFFERENCES[actions_are]
+        self._window: list[np.ndarray] = []
+        self._length = np.zeros(n_envs, dtype=np.int64)
+        self._sum = np.zeros(n_envs)
+        self._count = np.zeros(n_envs, dtype=np.int64)
+
+    def update(self, actions: np.ndarray, dones: np.ndarray, active: np.ndarray | None = None) -> None:
+        """Add one step's executed actions.
+
+        :param actions: shape (n_envs, ...)
+        :param dones: shape (n_envs,), True where the step ended the episode
+        :param active: shape (n_envs,), False for envs whose steps must not count
+        """
+        current = np.asarray(actions, dtype=np.float64).reshape(self.n_envs, -1)
+        self._window = [*self._window[-self.order :], current]
+        self._length += 1
+        if len(self._window) == self.order + 1:
+            jerk = np.diff(np.stack(self._window), n=self.order, axis=0)[0]
+            valid = self._length > self.order
+            if active is not None:
+                valid &= active
+            self._sum += np.where(valid, np.mean(jerk**2, axis=1), 0.0)
+            self._count += valid
+        self._length[np.asarray(dones, dtype=bool)] = 0
+
+    def clear(self) -> None:
+        """Forget the jerks so far; episodes in progress keep counting their steps."""
+        self._sum[:] = 0.0
+        self._count[:] = 0
+
+    def value(self) -> float | None:
+        """Return the MSJ averaged over envs that have a jerk, None if none has."""
+        has = self._count > 0
+        if not has.any():
+            return None
+        return float(np.mean(self._sum[has] / self._count[has]))
+
+
+def _mean(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def _std(values: list[float]) -> float | None:
+    return float(np.std(values)) if values else None
+
+
+def run_episodes(
+    model: BaseAlgorithm, env: VecEnv, episodes: int, deterministic: bool, actions_are: str
+) -> tuple[list[float], list[bool], float | None]:
+    """Run a policy for a number of episodes on a VecEnv.
+
+    Episodes are spread evenly over the envs (env i runs (episodes + i) // n_envs of them),
+    so that short episodes are not over-represented, as in SB3's `evaluate_policy`.
+
+    :param model: the agent
+    :param env: the evaluation envs
+    :param episodes: episodes in total
+    :param deterministic: act with the mean of the policy instead of sampling
+    :param actions_are: "acceleration" or "velocity", for the MSJ
+    :return: (returns, successes, msj): one return per episode, the `is_success` of the episodes
+        that report one, the MSJ of the executed actions (None if too short)
+    """
+    n_envs = env.num_envs
+    targets = np.array([(episodes + i) // n_envs for i in range(n_envs)])
+    counts = np.zeros(n_envs, dtype=np.int64)
+    running = np.zeros(n_envs)
+    returns: list[float] = []
+    successes: list[bool] = []
+    meter = JerkMeter(n_envs, actions_are)
+    obs = env.reset()
+    while (counts < targets).any():
+        actions, _ = model.predict(obs, deterministic=deterministic)
+        obs, rewards, dones, infos = env.step(actions)
+        active = counts < targets
+        meter.update(actions, dones, active)
+        running += rewards
+        for i in np.flatnonzero(dones & active):
+            episode = infos[i].get("episode")
+            returns.append(float(episode["r"]) if episode else float(running[i]))
+            if "is_success" in infos[i]:
+                successes.append(bool(infos[i]["is_success"]))
+            counts[i] += 1
+        running[dones] = 0.0
+    return returns, successes, meter.value()
+
+
+class EvaluationCallback(BaseCallback):
+    """Record evaluations every `eval_every` steps and training statistics every rollout.
+
+    An evaluation runs `episodes` episodes with the deterministic policy (return, success)
+    and as many with the noisy one (return, MSJ of its executed actions), on the eval envs,
+    whose observation normalisation is synced from the training envs first. There is one at
+    the start, one each `eval_every` steps and one at the end. Each rollout adds a "train"
+    record: the returns and successes of the training episodes that ended in it and the MSJ
+    of its executed actions.
+
+    :param eval_env: the evaluation envs (a VecNormalize with `training=False` and
+        `norm_reward=False` when the training envs normalise)
+    :param eval_every: steps between evaluations (> 0)
+    :param episodes: episodes per evaluation and policy (> 0)
+    :param actions_are: "acceleration" or "velocity", for the MSJ
+    """
+
+    def __init__(self, eval_env: VecEnv, eval_every: int, episodes: int, actions_are: str) -> None:
+        super().__init__()
+        self.eval_env = eval_env
+        self.eval_every = eval_every
+        self.episodes = episodes
+        self.actions_are = actions_are
+        self.records: list[EvalRecord] = []
+        self._next_eval = 0
+        self._last_eval = -1
+        self._episode_returns: list[float] = []
+        self._episode_successes: list[bool] = []
+        self._meter: JerkMeter | None = None
+
+    def _evaluate(self) -> None:
+        sync_envs_normalization(self.training_env, self.eval_env)
+        returns, successes, _ = run_episodes(
+            self.model, self.eval_env, self.episodes, True, self.actions_are
+        )
+        noisy_returns, _, msj = run_episodes(
+            self.model, self.eval_env, self.episodes, False, self.actions_are
+        )
+        self.records.append(
+            EvalRecord(
+                timestep=self.num_timesteps,
+                kind="eval",
+                return_mean=_mean(returns),
+                return_std=_std(returns),
+                stochastic_return_mean=_mean(noisy_returns),
+                success_rate=_mean([float(s) for s in successes]),
+                msj=msj,
+                episodes=len(returns),
+            )
+        )
+        self._last_eval = self.num_timesteps
+        while self._next_eval <= self.num_timesteps:
+            self._next_eval += self.eval_every
+
+    def _on_training_start(self) -> None:
+        self._meter = JerkMeter(self.training_env.num_envs, self.actions_are)
+        self._evaluate()
+
+    def _on_step(self) -> bool:
+        dones = self.locals["dones"]
+        self._meter.update(self.locals["clipped_actions"], dones)
+        for i in np.flatnonzero(dones):
+            info = self.locals["infos"][i]
+            if "episode" in info:
+                self._episode_returns.append(float(info["episode"]["r"]))
+            if "is_success" in info:
+                self._episode_successes.append(bool(info["is_success"]))
+        if self.num_timesteps >= self._next_eval:
+            self._evaluate()
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.records.append(
+            EvalRecord(
+                timestep=self.num_timesteps,
+                kind="train",
+                return_mean=_mean(self._episode_returns),
+                return_std=_std(self._episode_returns),
+                stochastic_return_mean=None,
+                success_rate=_mean([float(s) for s in self._episode_successes]),
+                msj=self._meter.value(),
+                episodes=len(self._episode_returns),
+            )
+        )
+        self._episode_returns.clear()
+        self._episode_successes.clear()
+        self._meter.clear()
+
+    def _on_training_end(self) -> None:
+        if self._last_eval != self.num_timesteps:
+            self._evaluate()

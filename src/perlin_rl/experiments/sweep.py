@@ -1,0 +1,309 @@
+"""The sweep driver: plan a grid of runs into the store, resume it, run it on a backend.
+
+The driver alone writes the store; Ctrl-C or SIGTERM stops it with every finished run kept.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import signal
+import sys
+import threading
+from collections import deque
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager, nullcontext
+from dataclasses import dataclass, field
+from functools import partial
+from importlib import metadata
+from pathlib import Path
+from types import FrameType
+
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from perlin_rl.experiments.backends import (
+    Backend,
+    InlineBackend,
+    RunFn,
+    check_backend,
+    make_backend,
+)
+from perlin_rl.experiments.config import RunConfig, RunSettings, SweepConfig, config_hash
+from perlin_rl.experiments.run import run_training
+from perlin_rl.experiments.store import ResultsStore, utc_now
+
+# Distributions whose versions a report names (what produced the numbers).
+VERSIONED = (
+    "perlin-rl",
+    "numpy",
+    "torch",
+    "stable-baselines3",
+    "sb3-contrib",
+    "gymnasium",
+    "gymnasium-robotics",
+    "mujoco",
+    "dm-control",
+    "metaworld",
+    "pybullet",
+    "colorednoise",
+    "rliable",
+    "ray",
+)
+_POLL_SECONDS = 0.5
+_TRAIN_WITH_BAR = partial(run_training, progress_bar=True)
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep invocation left in the store.
+
+    :param total: runs of the sweep
+    :param complete: runs complete (this and earlier invocations)
+    :param failed: runs failed
+    :param pending: runs still to do (interrupted or never started)
+    :param interrupted: whether a signal stopped the sweep
+    :param failures: the last line of each failed run's error, by run id
+    """
+
+    total: int
+    complete: int
+    failed: int
+    pending: int
+    interrupted: bool = False
+    failures: dict[str, str] = field(default_factory=dict)
+
+
+def package_versions() -> dict[str, str]:
+    """Return the installed versions of the packages that shape the results.
+
+    :return: distribution name -> version (or "not installed"), and "python"
+    """
+    versions = {"python": sys.version.split()[0]}
+    for name in VERSIONED:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+@contextmanager
+def _exclusive(out: Path) -> Iterator[None]:
+    # Two drivers writing one store would race on its statuses; the lock dies with the process.
+    with open(out / ".lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(f"another sweep is writing to {str(out)!r}") from None
+        yield
+
+
+def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -> list[RunConfig]:
+    """Put the sweep's runs in the store and return those still to do.
+
+    A store holds one sweep config: another config is refused. Complete runs are skipped,
+    pending and running (interrupted) ones are returned, failed ones only with retry_failed.
+
+    :param store: the store of the output dir
+    :param config: the sweep
+    :param retry_failed: also return the failed runs
+    :return: the runs to execute, in sweep order
+    :raises ValueError: if the store was made by another sweep config
+    """
+    document = config.model_dump(mode="json")
+    digest = config_hash(document)
+    stored = store.get_meta("sweep_hash")
+    if stored is not None and stored != digest:
+        raise ValueError(
+            f"{str(store.path)!r} holds results of another sweep config (hash {stored}, this "
+            f"one {digest}); use another --out, or the config that made it"
+        )
+    meta = {"sweep_hash": digest, "sweep_json": json.dumps(document, sort_keys=True)}
+    if stored is None:
+        meta["created"] = utc_now()
+    meta["versions"] = json.dumps(package_versions())
+    store.set_meta(meta)
+    runs = config.runs()
+    rows = []
+    for run in runs:
+        resolved = run.resolved()
+        rows.append(
+            {
+                "run_id": run.run_id,
+                "env": run.env,
+                "suite": run.suite,
+                "noise": run.noise.name,
+                "seed": run.seed,
+                "config_json": json.dumps(resolved, sort_keys=True),
+                "config_hash": config_hash(resolved),
+            }
+        )
+    store.add_runs(rows)
+    stored_runs = {row["run_id"]: row for row in store.runs()}
+    for row in rows:
+        if stored_runs[row["run_id"]]["config_hash"] != row["config_hash"]:
+            raise ValueError(
+                f"run {row['run_id']!r} in {str(store.path)!r} was made with another resolved "
+                "config (a preset or default changed); use another --out"
+            )
+    wanted = {"pending", "running"} | ({"failed"} if retry_failed else set())
+    return [run for run in runs if stored_runs[run.run_id]["status"] in wanted]
+
+
+class _StopOnSignal:
+    # The first SIGINT/SIGTERM asks the driver to stop; a second one aborts at once.
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous: dict[int, object] = {}
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __enter__(self) -> _StopOnSignal:
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+
+def _progress() -> Progress:
+    return Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("running {task.fields[running]}  failed {task.fields[failed]}"),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+    )
+
+
+def _summary(
+    store: ResultsStore, total: int, failures: dict[str, str], interrupted: bool
+) -> SweepSummary:
+    counts = store.counts()
+    return SweepSummary(
+        total=total,
+        complete=counts["complete"],
+        failed=counts["failed"],
+        pending=counts["pending"] + counts["running"],
+        interrupted=interrupted,
+        failures=failures,
+    )
+
+
+def _drive(
+    store: ResultsStore, todo: Sequence[RunConfig], backend: Backend, total: int
+) -> SweepSummary:
+    queue = deque(todo)
+    failures: dict[str, str] = {}
+    # SB3's own progress bar is the display of an in-process run; rich allows one at a time.
+    progress = _progress() if backend.interruptible else None
+    stop = _StopOnSignal() if backend.interruptible else None
+    with progress or nullcontext(), stop or nullcontext():
+        task = None
+        if progress is not None:
+            done = store.counts()["complete"]
+            task = progress.add_task("runs", total=total, completed=done, running=0, failed=0)
+        try:
+            while queue or backend.active():
+                if stop is not None and stop.requested:
+                    _say(progress, "stopping: finished runs are kept, rerun to resume")
+                    break
+                while queue and len(backend.active()) < backend.capacity:
+                    run = queue.popleft()
+                    store.start(run.run_id)
+                    backend.submit(run)
+                for outcome in backend.wait(_POLL_SECONDS):
+                    if outcome.records is not None:
+                        store.complete(outcome.run_id, outcome.records, outcome.wall_time or 0.0)
+                        if progress is not None:
+                            progress.advance(task)
+                    else:
+                        error = outcome.error or "unknown error"
+                        store.fail(outcome.run_id, error, outcome.wall_time)
+                        failures[outcome.run_id] = error.strip().splitlines()[-1]
+                        _say(progress, f"failed {outcome.run_id}: {failures[outcome.run_id]}")
+                if progress is not None:
+                    progress.update(task, running=len(backend.active()), failed=len(failures))
+        finally:
+            store.reset(backend.cancel())
+            backend.close()
+    return _summary(store, total, failures, bool(stop is not None and stop.requested))
+
+
+def _say(progress: Progress | None, message: str) -> None:
+    if progress is not None:
+        progress.console.print(message, markup=False)
+    else:
+        print(message, file=sys.stderr)
+
+
+def run_sweep(
+    config: SweepConfig,
+    out: str | Path,
+    backend: str = "local",
+    workers: int | None = None,
+    ray_address: str | None = None,
+    retry_failed: bool = False,
+    run_fn: RunFn = run_training,
+) -> SweepSummary:
+    """Run (or resume) a sweep into an output dir.
+
+    :param config: the sweep
+    :param out: the output dir: its store, TensorBoard logs under tb/, models under models/
+    :param backend: "local" (spawned processes) or "ray"
+    :param workers: runs at once (> 0); None = the CPU count, or the Ray cluster's CPUs
+    :param ray_address: an existing Ray cluster (ray backend); None = a local Ray
+    :param retry_failed: rerun the runs that failed before
+    :param run_fn: the function that trains one run (a module-level function)
+    :return: what the store holds afterwards
+    :raises ValueError: on bad arguments, or a store made by another sweep config
+    """
+    check_backend(backend, workers, ray_address)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with _exclusive(out), ResultsStore.in_dir(out) as store:
+        todo = plan(store, config, retry_failed)
+        total = len(store.runs())
+        if not todo:
+            return _summary(store, total, {}, interrupted=False)
+        runner = make_backend(backend, workers, run_fn, out, ray_address)
+        return _drive(store, todo, runner, total)
+
+
+def train(
+    config: RunConfig,
+    out: str | Path,
+    run_fn: RunFn = _TRAIN_WITH_BAR,
+) -> SweepSummary:
+    """Train one run in this process, with SB3's progress bar, into an output dir's store.
+
+    The run is a sweep of one: rerunning the same command skips it once complete, and
+    retries it if it failed. Ctrl-C raises KeyboardInterrupt with the run left to redo.
+
+    :param config: the run
+    :param out: the output dir
+    :param run_fn: the function that trains it
+    :return: what the store holds afterwards
+    """
+    settings = {name: getattr(config, name) for name in RunSettings.model_fields}
+    sweep = SweepConfig(envs=[config.env], noises=[config.noise], seeds=[config.seed], **settings)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with _exclusive(out), ResultsStore.in_dir(out) as store:
+        todo = plan(store, sweep, retry_failed=True)
+        return _drive(store, todo, InlineBackend(run_fn, out), len(store.runs()))

@@ -1,0 +1,148 @@
+"""Aggregate statistics of RL results as the paper reports them, built on rliable.
+
+IQM with stratified-bootstrap confidence intervals, scores normalised to the best noise, and
+mean with standard error; pure functions of numpy arrays of shape (runs, ...).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import numpy as np
+from rliable import library as rly
+from rliable import metrics as rly_metrics
+from scipy import stats
+
+# rliable's bootstrap needs two runs to resample anything; with one the CI is undefined.
+MIN_RUNS_FOR_CI = 2
+
+
+@contextmanager
+def _global_numpy_seed(seed: int) -> Iterator[None]:
+    # rliable's StratifiedBootstrap draws its indices from numpy's global RNG (its
+    # random_state argument does not reach them), so a fixed seed needs the global state,
+    # which is restored afterwards so that callers' randomness is untouched.
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
+
+
+def iqm(scores: np.ndarray, axis: int | None = None) -> np.ndarray:
+    """Interquartile mean: the mean of the middle 50% (25% trimmed from each end).
+
+    :param scores: any array
+    :param axis: the axis to aggregate, None = all values
+    :return: the IQM (a scalar array for axis=None)
+    """
+    return np.asarray(stats.trim_mean(np.asarray(scores, dtype=float), 0.25, axis=axis))
+
+
+def _bootstrap(
+    scores: np.ndarray, func, reps: int, confidence: float, seed: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    point = np.asarray(func(scores), dtype=float)
+    if scores.shape[0] < MIN_RUNS_FOR_CI:
+        nan = np.full_like(point, np.nan)
+        return point, nan, nan.copy()
+    with _global_numpy_seed(seed), warnings.catch_warnings():
+        # arch warns about rliable's use of its deprecated random_state argument.
+        warnings.simplefilter("ignore", FutureWarning)
+        _, intervals = rly.get_interval_estimates(
+            {"scores": scores},
+            func,
+            reps=reps,
+            confidence_interval_size=confidence,
+        )
+    low, high = np.asarray(intervals["scores"], dtype=float)
+    return point, low, high
+
+
+def iqm_ci(
+    scores: np.ndarray, reps: int = 2000, confidence: float = 0.95, seed: int = 0
+) -> tuple[float, float, float]:
+    """IQM over runs and tasks and its stratified-bootstrap (percentile) confidence interval.
+
+    :param scores: shape (runs,) for one task or (runs, tasks); the bootstrap resamples runs
+        within each task
+    :param reps: bootstrap replications
+    :param confidence: coverage of the interval
+    :param seed: seed of the bootstrap (same seed -> same interval)
+    :return: (IQM, lower, upper); lower and upper are NaN with fewer than 2 runs
+    """
+    scores = _as_runs_by_tasks(scores)
+    point, low, high = _bootstrap(
+        scores, lambda s: np.array([rly_metrics.aggregate_iqm(s)]), reps, confidence, seed
+    )
+    return float(point[0]), float(low[0]), float(high[0])
+
+
+def iqm_curve_ci(
+    scores: np.ndarray, reps: int = 2000, confidence: float = 0.95, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """IQM over runs at each point of a learning curve, with its bootstrap interval.
+
+    As rliable's sample-efficiency curves, runs are resampled independently at each point.
+
+    :param scores: shape (runs, points)
+    :param reps: bootstrap replications
+    :param confidence: coverage of the interval
+    :param seed: seed of the bootstrap
+    :return: (IQM, lower, upper), each of shape (points,); bounds NaN with fewer than 2 runs
+    """
+    scores = np.asarray(scores, dtype=float)
+    if scores.ndim != 2:
+        raise ValueError(f"scores must have shape (runs, points), got {scores.shape}")
+    return _bootstrap(scores[:, None, :], lambda s: iqm(s[:, 0, :], axis=0), reps, confidence, seed)
+
+
+def normalize_to_best(scores: np.ndarray) -> np.ndarray:
+    """Normalise each task's scores of several methods to its best method (figures 8, 9, 20).
+
+    A task's scores map linearly so that its best method scores 1 and 0 stays 0 when every
+    score is >= 0 (score / best, the paper's normalisation); a task with negative scores is
+    anchored at its worst method instead (which then scores 0), since score / best would flip
+    signs. A task whose methods all score the same gets 1 for every method.
+
+    :param scores: shape (methods, tasks), e.g. the IQM final return of each noise per env
+    :return: the normalised scores, same shape
+    """
+    scores = np.asarray(scores, dtype=float)
+    if scores.ndim != 2:
+        raise ValueError(f"scores must have shape (methods, tasks), got {scores.shape}")
+    best = np.nanmax(scores, axis=0)
+    floor = np.minimum(np.nanmin(scores, axis=0), 0.0)
+    span = best - floor
+    flat = span <= 0
+    normalised = (scores - floor) / np.where(flat, 1.0, span)
+    return np.where(flat, 1.0, normalised)
+
+
+def mean_se(values: np.ndarray, axis: int = -1) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard error of the mean (ddof=1) along an axis, ignoring NaNs.
+
+    :param values: any array
+    :param axis: the axis to aggregate
+    :return: (mean, SE); SE is 0 where only one value is present
+    """
+    values = np.asarray(values, dtype=float)
+    count = np.sum(~np.isnan(values), axis=axis)
+    mean = np.nanmean(values, axis=axis)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        std = np.nanstd(values, axis=axis, ddof=1)
+    se = np.where(count > 1, std / np.sqrt(np.maximum(count, 1)), 0.0)
+    return mean, se
+
+
+def _as_runs_by_tasks(scores: np.ndarray) -> np.ndarray:
+    scores = np.asarray(scores, dtype=float)
+    if scores.ndim == 1:
+        scores = scores[:, None]
+    if scores.ndim != 2 or scores.shape[0] == 0:
+        raise ValueError(f"scores must have shape (runs,) or (runs, tasks), got {scores.shape}")
+    return scores

@@ -1,0 +1,149 @@
+"""Colored (1/f^beta) Gaussian noise: pink (beta 1), half-beta (beta 0.5) and any beta >= 0.
+
+Generated per env and dimension in sequences of `seq_len` steps with `colorednoise`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from numbers import Real
+from typing import Any
+
+import colorednoise
+import numpy as np
+
+from perlin_rl.noise.base import NoiseProcess, check_int_at_least
+
+DEFAULT_SEQ_LEN = 1000
+
+
+class ColoredNoise(NoiseProcess):
+    """Gaussian noise with power spectral density 1/f^beta, unit variance in expectation.
+
+    Each env holds one sequence of `seq_len` steps per dimension; a reset of that env, or
+    reaching the end of its sequence, draws a new one. beta = 0 is white noise, larger beta is
+    more correlated; pink noise (beta = 1) is the baseline of Eberhard et al. (2023).
+
+    :param shape: an int or a tuple of positive ints, env axis first
+    :param seed: seed of the numpy Generator (None = fresh entropy)
+    :param beta: the spectral exponent (>= 0)
+    :param seq_len: the sequence length (>= 2); set it to the episode horizon, since the
+        lowest frequency in a sequence is 1 / seq_len
+    """
+
+    kind = "colored"
+
+    def __init__(
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None = None,
+        beta: float = 1.0,
+        seq_len: int = DEFAULT_SEQ_LEN,
+    ) -> None:
+        super().__init__(shape, seed)
+        if isinstance(beta, bool) or not isinstance(beta, Real) or not 0.0 <= beta < np.inf:
+            raise ValueError(f"beta must be a finite number >= 0, got {beta!r}")
+        self._beta = float(beta)
+        self._seq_len = check_int_at_least(seq_len, "seq_len", 2)
+        self._sequences = np.empty((self._seq_len, self._n_envs, self._n_dims), dtype=np.float32)
+        self._steps = np.zeros(self._n_envs, dtype=np.int64)
+        self._all_envs = np.arange(self._n_envs)
+        self._renew(self._all_envs)
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        return {"beta": self._beta, "seq_len": self._seq_len}
+
+    def _renew(self, envs: np.ndarray) -> None:
+        sequences = colorednoise.powerlaw_psd_gaussian(
+            self._beta, (envs.size, self._n_dims, self._seq_len), random_state=self._rng
+        )
+        self._sequences[:, envs] = np.moveaxis(sequences, -1, 0)
+        self._steps[envs] = 0
+        self._after_steps_change()
+
+    def _after_steps_change(self) -> None:
+        # While every env is at the same step a sample is a plain row view (no gather).
+        self._in_step = bool(np.all(self._steps == self._steps[0]))
+        self._countdown = int(self._seq_len - self._steps.max())
+
+    def sample(self) -> np.ndarray:
+        """Return the next step of every env.
+
+        :return: float32 array of `shape`
+        """
+        if self._countdown == 0:
+            self._renew(np.flatnonzero(self._steps == self._seq_len))
+        if self._in_step:
+            row = self._sequences[self._steps[0]]
+        else:
+            row = self._sequences[self._steps, self._all_envs]
+        self._steps += 1
+        self._countdown -= 1
+        return row.reshape(self._shape)
+
+    def reset(self, indices: Iterable[int] | None = None) -> None:
+        """Draw new sequences for the envs named and restart them; the others are untouched.
+
+        :param indices: env indices along the first axis, or None for every env
+        """
+        envs = self._env_indices(indices)
+        if envs.size:
+            self._renew(envs)
+
+    def _get_state(self) -> dict[str, Any]:
+        return {"sequences": self._sequences.copy(), "steps": self._steps.copy()}
+
+    def _set_state(self, state: dict[str, Any]) -> None:
+        sequences = np.asarray(state["sequences"], dtype=np.float32)
+        if sequences.shape != self._sequences.shape:
+            raise ValueError(
+                f"state_dict has sequences of shape {sequences.shape}; this process needs "
+                f"{self._sequences.shape}"
+            )
+        self._sequences = sequences.copy()
+        self._steps = np.asarray(state["steps"], dtype=np.int64).copy()
+        self._after_steps_change()
+
+
+class PinkNoise(ColoredNoise):
+    """Pink noise, 1/f (beta = 1): the colored-noise baseline of the paper.
+
+    :param shape: an int or a tuple of positive ints, env axis first
+    :param seed: seed of the numpy Generator (None = fresh entropy)
+    :param seq_len: the sequence length (>= 2); set it to the episode horizon
+    """
+
+    kind = "pink"
+
+    def __init__(
+        self, shape: int | tuple[int, ...], seed: int | None = None, seq_len: int = DEFAULT_SEQ_LEN
+    ) -> None:
+        super().__init__(shape, seed, beta=1.0, seq_len=seq_len)
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        return {"seq_len": self._seq_len}
+
+
+class HalfBetaNoise(ColoredNoise):
+    """Colored noise with beta = 0.5, between white and pink.
+
+    :param shape: an int or a tuple of positive ints, env axis first
+    :param seed: seed of the numpy Generator (None = fresh entropy)
+    :param seq_len: the sequence length (>= 2); set it to the episode horizon
+    """
+
+    kind = "halfbeta"
+
+    def __init__(
+        self, shape: int | tuple[int, ...], seed: int | None = None, seq_len: int = DEFAULT_SEQ_LEN
+    ) -> None:
+        super().__init__(shape, seed, beta=0.5, seq_len=seq_len)
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        return {"seq_len": self._seq_len}

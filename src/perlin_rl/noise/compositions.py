@@ -1,0 +1,156 @@
+"""Compositions of Perlin noise from appendix F: harmonic (fractal) Perlin and dirty Perlin.
+
+Both trade smoothness for finer structure and keep a unit-variance marginal.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Real
+from typing import Any
+
+import numpy as np
+
+from perlin_rl.noise.base import check_int_at_least, check_positive
+from perlin_rl.noise.block import BlockNoise
+from perlin_rl.noise.hashing import chain, seed_key, standard_normal_pair
+from perlin_rl.noise.lines import line_fraction, line_values
+from perlin_rl.noise.normalize import Normalizer, get_normalizer
+from perlin_rl.noise.perlin_process import DEFAULT_K_OFFSET, DEFAULT_K_SPEED, check_normalize
+
+
+def hashed_normal(seeds: np.ndarray, start: np.ndarray, n_steps: int, n_dims: int) -> np.ndarray:
+    """Return i.i.d. N(0, 1) values that are a pure function of (seed, step, dimension).
+
+    :param seeds: uint64 array (m,)
+    :param start: int64 array (m,) of first steps
+    :param n_steps: the number of steps
+    :param n_dims: the number of dimensions
+    :return: float32 array (n_steps, m, n_dims)
+    """
+    steps = start[None, :] + np.arange(n_steps)[:, None]
+    key = chain(seed_key(seeds)[None, :], steps)[..., None]
+    first, second = standard_normal_pair(chain(key, np.arange((n_dims + 1) // 2)))
+    return np.concatenate([first, second], axis=-1)[..., :n_dims].astype(np.float32)
+
+
+class HarmonicPerlinNoise(BlockNoise):
+    """A sum of independent Perlin octaves: octave i has amplitude 1/2^i and speed 2^i k_speed.
+
+    The sum is divided by sqrt(sum_i 1/4^i), the exact std of a sum of independent
+    unit-variance octaves, so the marginal std stays 1. More octaves add finer, less smooth
+    detail; many octaves behave like pink noise (appendix F).
+
+    :param shape: an int or a tuple of positive ints, env axis first
+    :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
+    :param octaves: the number of octaves (>= 1; 1 is plain Perlin noise)
+    :param k_speed: speed of the first octave (> 0)
+    :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
+    :param normalize: "poly" or "quantile", applied to every octave
+    """
+
+    kind = "harmonic_perlin"
+
+    def __init__(
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None = None,
+        octaves: int = 3,
+        k_speed: float = DEFAULT_K_SPEED,
+        k_offset: float = DEFAULT_K_OFFSET,
+        normalize: str = "poly",
+    ) -> None:
+        self._octaves = check_int_at_least(octaves, "octaves", 1)
+        super().__init__(shape, seed, n_seeds=self._octaves)
+        self._k_speed = check_positive(k_speed, "k_speed")
+        self._y_frac = line_fraction(k_offset)
+        self._k_offset = float(k_offset)
+        self._normalize = check_normalize(normalize)
+        self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac)
+        amplitudes = 0.5 ** np.arange(self._octaves)
+        self._weights = (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
+        self._start()
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        return {
+            "octaves": self._octaves,
+            "k_speed": self._k_speed,
+            "k_offset": self._k_offset,
+            "normalize": self._normalize,
+        }
+
+    def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
+        total = np.zeros((n_steps, seeds.shape[0], self._n_dims), dtype=np.float32)
+        for octave, weight in enumerate(self._weights):
+            raw = line_values(
+                seeds[:, octave],
+                start,
+                n_steps,
+                self._k_speed * 2**octave,
+                self._y_frac,
+                self._n_dims,
+            )
+            total += weight * self._normalizer(raw)
+        return total
+
+
+class DirtyPerlinNoise(BlockNoise):
+    """Perlin noise mixed with white noise: (f w + (1 - f) p) / sqrt(f^2 + (1 - f)^2).
+
+    A cheap stand-in for harmonic Perlin with many octaves (appendix F); f = 0 is plain Perlin
+    noise, f = 1 white noise. The white part is a pure function of (episode seed, step).
+
+    :param shape: an int or a tuple of positive ints, env axis first
+    :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
+    :param dirty_ratio: the weight f in [0, 1] of the white part; the paper shows 1/3
+    :param k_speed: speed of the Perlin part (> 0)
+    :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
+    :param normalize: "poly" or "quantile", applied to the Perlin part
+    """
+
+    kind = "dirty_perlin"
+
+    def __init__(
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None = None,
+        dirty_ratio: float = 1 / 3,
+        k_speed: float = DEFAULT_K_SPEED,
+        k_offset: float = DEFAULT_K_OFFSET,
+        normalize: str = "poly",
+    ) -> None:
+        super().__init__(shape, seed, n_seeds=2)
+        if (
+            isinstance(dirty_ratio, bool)
+            or not isinstance(dirty_ratio, Real)
+            or not 0.0 <= dirty_ratio <= 1.0
+        ):
+            raise ValueError(f"dirty_ratio must be a number in [0, 1], got {dirty_ratio!r}")
+        self._dirty_ratio = float(dirty_ratio)
+        self._k_speed = check_positive(k_speed, "k_speed")
+        self._y_frac = line_fraction(k_offset)
+        self._k_offset = float(k_offset)
+        self._normalize = check_normalize(normalize)
+        self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac)
+        f = self._dirty_ratio
+        scale = math.sqrt(f**2 + (1 - f) ** 2)
+        self._white_weight = np.float32(f / scale)
+        self._perlin_weight = np.float32((1 - f) / scale)
+        self._start()
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        return {
+            "dirty_ratio": self._dirty_ratio,
+            "k_speed": self._k_speed,
+            "k_offset": self._k_offset,
+            "normalize": self._normalize,
+        }
+
+    def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
+        raw = line_values(seeds[:, 0], start, n_steps, self._k_speed, self._y_frac, self._n_dims)
+        white = hashed_normal(seeds[:, 1], start, n_steps, self._n_dims)
+        return self._perlin_weight * self._normalizer(raw) + self._white_weight * white

@@ -1,0 +1,103 @@
+"""2-D Perlin noise along the sampling lines of the Perlin process, computed per lattice column.
+
+Dimension i of an env samples Perlin(t * k_speed, y_i), y_i = 2 i + frac(k_offset) (section 3.1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from perlin_rl.noise.hashing import chain, seed_key, unit_angle
+from perlin_rl.noise.perlin import smoothstep
+
+# Dimension i uses lattice rows 2i and 2i + 1 only, so no two dimensions share a gradient.
+ROW_STRIDE = 2
+
+
+def line_fraction(k_offset: float) -> float:
+    """Return the fractional y offset shared by every sampling line, or raise ValueError.
+
+    Only frac(k_offset) matters: it sets the marginal law along the line (std about 0.17 at
+    0, 0.25 at 0.5). An integer offset puts the lines on lattice rows, which the paper avoids.
+
+    :param k_offset: the offset parameter of the process
+    :return: frac(k_offset) in (0, 1)
+    """
+    if (
+        isinstance(k_offset, bool)
+        or not isinstance(k_offset, int | float)
+        or not math.isfinite(k_offset)
+    ):
+        raise ValueError(f"k_offset must be a finite number, got {k_offset!r}")
+    fraction = float(k_offset) - math.floor(k_offset)
+    if fraction == 0.0:
+        raise ValueError(
+            f"k_offset must not be an integer (got {k_offset!r}): the sampling lines would run "
+            "along lattice rows; use a non-integer such as pi"
+        )
+    return fraction
+
+
+def line_points(steps: np.ndarray, k_speed: float, y_frac: float, n_dims: int) -> np.ndarray:
+    """Return the 2-D points (t * k_speed, y_i) that the lines sample, for checks and plots.
+
+    :param steps: int array of time steps, any shape
+    :param k_speed: step length along x
+    :param y_frac: fractional offset of the lines
+    :param n_dims: number of dimensions (lines)
+    :return: float64 array (*steps.shape, n_dims, 2)
+    """
+    x = np.broadcast_to((steps * k_speed)[..., None], (*steps.shape, n_dims))
+    y = np.broadcast_to(ROW_STRIDE * np.arange(n_dims) + y_frac, x.shape)
+    return np.stack([x, y], axis=-1)
+
+
+def line_values(
+    seeds: np.ndarray,
+    start: np.ndarray,
+    n_steps: int,
+    k_speed: float,
+    y_frac: float,
+    n_dims: int,
+) -> np.ndarray:
+    """Evaluate raw 2-D Perlin noise on the sampling lines for a block of steps of many envs.
+
+    Along a line the two lattice rows of a column combine into one linear function
+    p_j (x - j) + q_j, so gradients are hashed once per lattice column and not per step. The
+    result equals `perlin(line_points(...), seed)` up to float32 rounding.
+
+    :param seeds: uint64 array (m,), the Perlin seed of each env
+    :param start: int64 array (m,), the first time step of each env
+    :param n_steps: number of consecutive steps
+    :param k_speed: step length along x (> 0)
+    :param y_frac: fractional offset of the lines
+    :param n_dims: number of dimensions (lines) per env
+    :return: float32 array (n_steps, m, n_dims)
+    """
+    m = seeds.shape[0]
+    steps = start[None, :] + np.arange(n_steps)[:, None]
+    x = steps * k_speed
+    column = np.floor(x)
+    fx = (x - column).astype(np.float32)
+    column = column.astype(np.int64)
+    first = column[0]
+    n_cols = int((column[-1] - first).max()) + 2
+
+    key = chain(seed_key(seeds)[:, None], first[:, None] + np.arange(n_cols))[:, :, None]
+    rows = ROW_STRIDE * np.arange(n_dims)
+    angle_lo = unit_angle(chain(key, rows), np.float32)
+    angle_hi = unit_angle(chain(key, rows + 1), np.float32)
+    sy = np.float32(smoothstep(y_frac))
+    fy = np.float32(y_frac)
+    # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
+    slope = (1 - sy) * np.cos(angle_lo) + sy * np.cos(angle_hi)
+    intercept = ((1 - sy) * fy) * np.sin(angle_lo) + (sy * (fy - 1)) * np.sin(angle_hi)
+    pairs = np.stack([slope, intercept], axis=2)
+    cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
+
+    gathered = cells[np.arange(m)[None, :], column - first[None, :]]
+    w = smoothstep(fx)
+    coef = np.stack([(1 - w) * fx, 1 - w, w * (fx - 1), w], axis=-1)
+    return np.einsum("smk,smkd->smd", coef, gathered)

@@ -1,0 +1,81 @@
+"""SB3's diagonal and squashed Gaussian distributions with eps taken from a noise process.
+
+Only the standard-normal draw of ``sample()`` changes; log_prob, entropy and KL stay the Gaussian's.
+"""
+
+from __future__ import annotations
+
+import torch as th
+from stable_baselines3.common.distributions import (
+    DiagGaussianDistribution,
+    SquashedDiagGaussianDistribution,
+)
+
+from perlin_rl.sb3.streams import NoiseStreams
+
+
+def _perturbed_mean(distribution: th.distributions.Normal, streams: NoiseStreams) -> th.Tensor:
+    """Return mean + std * eps with eps from ``streams``, one row per observation.
+
+    eps is a constant tensor, so gradients still flow into the mean and the std
+    (the reparameterisation of ``rsample``).
+    """
+    mean = distribution.mean
+    eps = th.as_tensor(streams.draw(mean.shape[0]), dtype=mean.dtype, device=mean.device)
+    return mean + distribution.stddev * eps
+
+
+class NoisyDiagGaussianDistribution(DiagGaussianDistribution):
+    """Diagonal Gaussian whose samples are ``mean + std * eps`` with eps from a noise process.
+
+    Used by PPO, A2C and TRPO. Because the process is marginally N(0, 1), the samples follow the
+    Gaussian the algorithm assumes, so its log_prob, entropy, KL and the PPO ratio are unchanged.
+
+    :param action_dim: dimension of the action space
+    :param streams: the noise processes of the policy
+    """
+
+    def __init__(self, action_dim: int, streams: NoiseStreams) -> None:
+        super().__init__(action_dim)
+        self.streams = streams
+
+    def sample(self) -> th.Tensor:
+        """Return one action per observation, the noise taken from the policy's streams."""
+        return _perturbed_mean(self.distribution, self.streams)
+
+
+class NoisySquashedDiagGaussianDistribution(SquashedDiagGaussianDistribution):
+    """SAC's tanh-squashed Gaussian whose exploration draw takes eps from a noise process.
+
+    ``sample()`` (action selection, used by ``predict``) returns ``tanh(mean + std * eps)`` and
+    keeps the pre-tanh value in ``gaussian_actions`` for ``log_prob``. ``log_prob_from_params``
+    (SAC's actor loss and target on a replay batch, whose states are not a time series) keeps a
+    fresh white draw, exactly as in SB3.
+
+    :param action_dim: dimension of the action space
+    :param streams: the noise processes of the policy
+    :param epsilon: small value that keeps the log of the tanh correction finite
+    """
+
+    def __init__(self, action_dim: int, streams: NoiseStreams, epsilon: float = 1e-6) -> None:
+        super().__init__(action_dim, epsilon=epsilon)
+        self.streams = streams
+
+    def sample(self) -> th.Tensor:
+        """Return one squashed action per observation, the noise taken from the streams."""
+        self.gaussian_actions = _perturbed_mean(self.distribution, self.streams)
+        return th.tanh(self.gaussian_actions)
+
+    def log_prob_from_params(
+        self, mean_actions: th.Tensor, log_std: th.Tensor
+    ) -> tuple[th.Tensor, th.Tensor]:
+        """Return white reparameterised actions and their log probability, as SAC's loss needs.
+
+        :param mean_actions: mean of the Gaussian before tanh
+        :param log_std: log of its standard deviation
+        :return: squashed actions and their log likelihood
+        """
+        self.proba_distribution(mean_actions, log_std)
+        self.gaussian_actions = self.distribution.rsample()
+        actions = th.tanh(self.gaussian_actions)
+        return actions, self.log_prob(actions, self.gaussian_actions)

@@ -1,0 +1,165 @@
+"""The noise processes behind a noisy policy: one training stream per env, apart from evaluation.
+
+Decides which process serves a sampling call, so evaluation never advances the training streams.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from perlin_rl.noise import NOISE_KINDS, NoiseProcess, make_noise
+
+
+class NoiseStreams:
+    """The exploration noise of a policy, one independent stream per env of the training VecEnv.
+
+    A sampling call with a batch of ``n_envs`` observations made while the algorithm collects its
+    rollout (``collecting`` is True, set by the callbacks the learn hook adds) takes the next step
+    of the training process. Every other call (``predict`` on a single observation, an
+    ``EvalCallback`` on another VecEnv, a user's ``predict`` between two ``learn``) takes its eps
+    from a separate process of the same kind, one per batch size, created on first use and seeded
+    from ``seed`` and the batch size: evaluation explores like training but never moves the
+    training streams.
+
+    :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS``, or a process of shape
+        ``(n_envs, action_dim)`` to use as the training stream
+    :param noise_kwargs: keyword arguments of the kind (e.g. ``k_speed`` for perlin); must be
+        empty when ``noise`` is a process
+    :param action_dim: size of the action space
+    :param seed: seed of the training stream; the evaluation streams derive theirs from it
+    """
+
+    def __init__(
+        self,
+        noise: str | NoiseProcess,
+        noise_kwargs: dict[str, Any] | None,
+        action_dim: int,
+        seed: int,
+    ) -> None:
+        self.action_dim = action_dim
+        self.seed = seed
+        self.collecting = False
+        self._eval: dict[int, NoiseProcess] = {}
+        self.training: NoiseProcess | None
+        if isinstance(noise, NoiseProcess):
+            if noise_kwargs:
+                raise ValueError(
+                    f"noise_kwargs {sorted(noise_kwargs)} cannot be used with a NoiseProcess "
+                    "instance: its parameters are fixed; pass a kind name to set them"
+                )
+            if len(noise.shape) != 2 or noise.shape[1] != action_dim:
+                raise ValueError(
+                    f"the noise process has shape {noise.shape}; it must be (n_envs, "
+                    f"{action_dim}) for this action space"
+                )
+            self.kind, self.params = noise.kind, dict(noise.params)
+            self.training = noise
+            self.user_process = True
+        elif isinstance(noise, str):
+            if noise not in NOISE_KINDS:
+                raise ValueError(
+                    f"unknown noise {noise!r}; choose one of: {', '.join(NOISE_KINDS)} "
+                    "(for gSDE use make_model(..., noise='gsde') or the plain SB3 policy with "
+                    "use_sde=True)"
+                )
+            self.kind, self.params = noise, dict(noise_kwargs or {})
+            # Built once here so a bad kwarg fails at model creation, not at the first rollout.
+            make_noise(self.kind, (1, action_dim), seed=0, **self.params)
+            self.training = None
+            self.user_process = False
+        else:
+            raise ValueError(
+                f"noise must be a kind name or a NoiseProcess, got {type(noise).__name__}"
+            )
+
+    @property
+    def n_envs(self) -> int | None:
+        """Number of training streams, None before the first ``learn``."""
+        return None if self.training is None else self.training.shape[0]
+
+    def bind(self, n_envs: int) -> bool:
+        """Make sure there is one training stream per env of the training VecEnv.
+
+        :param n_envs: number of envs of the training VecEnv
+        :return: True if the training process was created by this call
+        """
+        if self.training is not None and self.training.shape[0] == n_envs:
+            return False
+        if self.user_process:
+            raise ValueError(
+                f"the noise process has {self.n_envs} env streams but the training env has "
+                f"{n_envs} envs; build it with shape ({n_envs}, {self.action_dim})"
+            )
+        self.training = make_noise(
+            self.kind, (n_envs, self.action_dim), seed=self.seed, **self.params
+        )
+        return True
+
+    def draw(self, batch_size: int) -> np.ndarray:
+        """Return eps of shape ``(batch_size, action_dim)`` for one sampling call.
+
+        :param batch_size: number of observations of the call
+        :return: float32 standard-normal-marginal noise, one row per observation
+        """
+        return self._process_for(batch_size).sample()
+
+    def reset_training(self, indices: Iterable[int] | None = None) -> None:
+        """Restart the training streams of the envs named (all if None), e.g. at episode ends.
+
+        :param indices: env indices of the training VecEnv, or None for every env
+        """
+        if self.training is not None:
+            self.training.reset(indices)
+
+    def reset_for_call(self, batch_size: int, indices: Iterable[int]) -> None:
+        """Restart, in the process that serves calls of ``batch_size``, the rows named.
+
+        :param batch_size: number of observations of the calls
+        :param indices: rows (envs) whose episode starts
+        """
+        self._process_for(batch_size).reset(indices)
+
+    def _process_for(self, batch_size: int) -> NoiseProcess:
+        if self.collecting and self.training is not None and batch_size == self.training.shape[0]:
+            return self.training
+        process = self._eval.get(batch_size)
+        if process is None:
+            seed = int(np.random.SeedSequence([self.seed, batch_size]).generate_state(1)[0])
+            process = make_noise(self.kind, (batch_size, self.action_dim), seed=seed, **self.params)
+            self._eval[batch_size] = process
+        return process
+
+    def state_dict(self) -> dict[str, Any]:
+        """Return the seed and the training stream's state; evaluation streams start afresh.
+
+        :return: a picklable dict
+        """
+        return {
+            "seed": self.seed,
+            "training": None if self.training is None else self.training.state_dict(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Continue from a ``state_dict`` of streams of the same kind and parameters.
+
+        :param state: a dict from ``state_dict``
+        """
+        self.seed = int(state["seed"])
+        self._eval.clear()
+        training = state["training"]
+        if training is None:
+            if not self.user_process:
+                self.training = None
+            return
+        shape = tuple(training["shape"])
+        if self.training is None or self.training.shape != shape:
+            self.training = make_noise(self.kind, shape, seed=self.seed, **self.params)
+        self.training.load_state_dict(training)
+
+    def __repr__(self) -> str:
+        params = ", ".join(f"{name}={value!r}" for name, value in self.params.items())
+        sep = ", " if params else ""
+        return f"NoiseStreams(kind={self.kind!r}{sep}{params}, n_envs={self.n_envs})"

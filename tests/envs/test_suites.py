@@ -1,0 +1,60 @@
+import pytest
+
+from perlin_rl.envs import SUITES, actions_are, get_suite, suite_of
+from perlin_rl.envs.suites import Suite
+
+
+def test_every_suite_is_there_with_its_ids():
+    assert set(SUITES) == {"mountaincar", "mazes", "mujocomaze", "dmc", "pybullet", "metaworld"}
+    for name, ids in SUITES.items():
+        assert ids and all(i.startswith(f"{name}/") for i in ids)
+    assert len(SUITES["metaworld"]) == 50
+    assert SUITES["pybullet"] == [
+        "pybullet/HalfCheetahBulletEnv-v0",
+        "pybullet/AntBulletEnv-v0",
+        "pybullet/HopperBulletEnv-v0",
+        "pybullet/Walker2DBulletEnv-v0",
+    ]
+    assert SUITES["dmc"][0] == "dmc/cartpole-swingup_sparse"
+    assert "mujocomaze/AntMaze_LargeDense-v5" in SUITES["mujocomaze"]
+
+
+@pytest.mark.parametrize(
+    ("env_id", "suite"),
+    [
+        ("dmc/cheetah-run", "dmc"),
+        ("dm_control/cheetah-run-v0", "dmc"),
+        ("MountainCarContinuous-v0", "mountaincar"),
+        ("PerlinRL/MazeRandomGoal-v0", "mazes"),
+        ("PointMaze_Medium-v3", "mujocomaze"),
+        ("metaworld/push-v3", "metaworld"),
+        ("pybullet/AntBulletEnv-v0", "pybullet"),
+        ("Pendulum-v1", "base"),
+        ("PerlinRL/ExplorationBox-v0", "base"),
+    ],
+)
+def test_suite_of(env_id, suite):
+    assert suite_of(env_id) == suite
+
+
+def test_actions_are():
+    assert actions_are("metaworld/reach-v3") == "velocity"
+    assert actions_are("PerlinRL/ExplorationBox-v0") == "velocity"
+    assert actions_are("mazes/MazeStatic-v0") == "acceleration"
+    assert actions_are("dmc/walker-run") == "acceleration"
+    assert actions_are("Pendulum-v1") == "acceleration"
+
+
+def test_unknown_task_or_suite_lists_the_known_ones():
+    with pytest.raises(ValueError, match=r"unknown env 'dmc/cheetah-walk'.*dmc/cheetah-run"):
+        suite_of("dmc/cheetah-walk")
+    with pytest.raises(ValueError, match=r"unknown suite 'atari'.*mountaincar.*metaworld"):
+        get_suite("atari")
+
+
+def test_missing_dependency_names_the_pip_install():
+    suite = Suite("x", ("t",), "base", "acceleration", ("no_such_module_xyz",), "no-such-pkg==1")
+    with pytest.raises(ImportError, match="pip install no-such-pkg==1"):
+        suite.check_installed()
+    for name in SUITES:
+        get_suite(name).check_installed()
