@@ -9,6 +9,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from perlin_rl.experiments.sweep import SweepSummary
 
 
 def _run_noise_demo(args: argparse.Namespace) -> int:
@@ -49,17 +53,189 @@ def _add_fit_normalizer(subparsers: argparse._SubParsersAction) -> None:
         help="refit the polynomial normaliser of Perlin noise and print its coefficients",
         description="Fit the odd polynomial that maps Perlin samples along the process's "
         "sampling lines to N(0, 1) moments (paper section 3.2) and print the coefficients "
-        "and the moments it reaches.",
+        "and the moments it reaches. The defaults reproduce the shipped fit.",
     )
-    parser.add_argument("--degree", type=int, default=1, help="polynomial degree M (default 1)")
+    parser.add_argument("--degree", type=int, default=1, help="odd polynomial degree M (default 1)")
     parser.add_argument(
-        "--moments", type=int, default=4, help="number k of moments matched (default 4)"
+        "--moments", type=int, default=2, help="number k of moments matched (default 2)"
     )
     parser.add_argument(
-        "--samples", type=int, default=2_000_000, help="Perlin samples fitted on (default 2e6)"
+        "--samples", type=int, default=4_000_000, help="Perlin samples fitted on (default 4e6)"
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
     parser.set_defaults(func=_run_fit_normalizer)
+
+
+def _finish(summary: SweepSummary, out: str) -> int:
+    print(
+        f"{summary.complete}/{summary.total} runs complete, {summary.failed} failed, "
+        f"{summary.pending} to do; store {Path(out) / 'results.sqlite'}; "
+        f"report: perlin-rl report {out}"
+    )
+    if summary.interrupted:
+        return 130
+    return 1 if summary.failed or summary.pending else 0
+
+
+def _run_train(args: argparse.Namespace) -> int:
+    from perlin_rl.experiments.config import import_quietly
+
+    import_quietly()
+    from perlin_rl.experiments.config import RunConfig, merge, parse_assignments, validate
+    from perlin_rl.experiments.sweep import train
+
+    flags = {"env": args.env, "noise": {"kind": args.noise}, "seed": args.seed}
+    if args.timesteps is not None:
+        flags["timesteps"] = args.timesteps
+    config = validate(RunConfig, merge(flags, parse_assignments(args.set)))
+    try:
+        summary = train(config, args.out)
+    except KeyboardInterrupt:
+        print("interrupted: rerun the same command to train the run again", file=sys.stderr)
+        return 130
+    return _finish(summary, args.out)
+
+
+def _add_set_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config key, dotted for nesting (e.g. eval_every=5000, "
+        "algo_kwargs.n_steps=64); values are YAML; repeatable",
+    )
+
+
+def _add_train(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "train",
+        help="train one run (env, noise, seed) with its suite's preset",
+        description="Train PPO on one env with one noise and seed, in this process with a "
+        "progress bar, evaluating every eval_every steps; records go to OUT/results.sqlite, "
+        "TensorBoard logs to OUT/tb/.",
+    )
+    parser.add_argument("--env", required=True, help="env id, e.g. MountainCarContinuous-v0")
+    parser.add_argument("--noise", required=True, help="noise kind, e.g. perlin, white, gsde")
+    parser.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    parser.add_argument("--timesteps", type=int, help="training steps (default 1e6)")
+    _add_set_option(parser)
+    parser.add_argument("--out", required=True, help="output dir")
+    parser.set_defaults(func=_run_train)
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    import sqlite3
+
+    from perlin_rl.experiments.config import import_quietly
+
+    import_quietly()
+    from perlin_rl.experiments.config import build_sweep_config
+    from perlin_rl.experiments.sweep import run_sweep
+
+    noises = None if args.noises is None else [n.strip() for n in args.noises.split(",")]
+    values = {
+        "suites": args.suite,
+        "envs": args.env,
+        "noises": noises,
+        "seeds": args.seeds,
+        "timesteps": args.timesteps,
+    }
+    config = build_sweep_config(args.config, values, args.set)
+    try:
+        summary = run_sweep(
+            config,
+            args.out,
+            backend=args.backend,
+            workers=args.workers,
+            ray_address=args.ray_address,
+            retry_failed=args.retry_failed,
+        )
+    except sqlite3.Error as error:
+        print(
+            f"perlin-rl sweep: the store could not be written ({error}); finished runs are "
+            "kept, rerun to resume",
+            file=sys.stderr,
+        )
+        return 1
+    return _finish(summary, args.out)
+
+
+def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "sweep",
+        help="run (or resume) a grid of envs x noises x seeds into one results store",
+        description="Run every (env, noise, seed) of a grid on a local process pool or Ray. "
+        "Rerunning the same sweep skips complete runs and reruns interrupted ones; Ctrl-C "
+        "stops cleanly. Flags override the --config file; --set overrides both.",
+    )
+    parser.add_argument("--suite", action="extend", nargs="+", help="suite(s) whose envs are run")
+    parser.add_argument("--env", action="extend", nargs="+", help="env id(s) to run")
+    parser.add_argument("--noises", help="comma-separated noise kinds, e.g. perlin,white,gsde")
+    parser.add_argument("--seeds", type=int, help="number of seeds (seeds 0..N-1)")
+    parser.add_argument("--timesteps", type=int, help="training steps per run")
+    parser.add_argument("--config", help="YAML file of the sweep config")
+    _add_set_option(parser)
+    parser.add_argument("--backend", default="local", help="local (process pool, default) or ray")
+    parser.add_argument("--workers", type=int, help="runs at once (default: CPU count)")
+    parser.add_argument(
+        "--ray-address", help="address of a running Ray cluster (default: start a local Ray)"
+    )
+    parser.add_argument(
+        "--retry-failed", action="store_true", help="also rerun the runs that failed"
+    )
+    parser.add_argument("--out", required=True, help="output dir")
+    parser.set_defaults(func=_run_sweep)
+
+
+def _run_report(args: argparse.Namespace) -> int:
+    from perlin_rl.experiments.report import write_report
+
+    print(write_report(args.dir, reps=args.reps))
+    return 0
+
+
+def _add_report(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "report",
+        help="write DIR/report.md and DIR/figures/ from a results store",
+        description="Tables (IQM and 95% stratified-bootstrap CIs of final return, success "
+        "and MSJ per env and noise), learning curves, MSJ bars and per-suite normalised "
+        "returns, from DIR/results.sqlite alone.",
+    )
+    parser.add_argument("dir", help="output dir of a sweep or train run")
+    parser.add_argument(
+        "--reps", type=int, default=2000, help="bootstrap replications (default 2000)"
+    )
+    parser.set_defaults(func=_run_report)
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from perlin_rl.experiments.config import import_quietly
+
+    import_quietly()
+    from perlin_rl.experiments.demo import run_demo
+
+    try:
+        report = run_demo(args.out, workers=args.workers)
+    except KeyboardInterrupt:
+        print("interrupted: rerun perlin-rl demo to resume its sweep", file=sys.stderr)
+        return 130
+    print(f"demo report: {report}")
+    return 0
+
+
+def _add_demo(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "demo",
+        help="figures 5 and 1, then a small real sweep and its report (what make demo runs)",
+        description="Write the noise figures (figure 5 and 2) and the exploration box figure "
+        "(figure 1), run a small sweep (MountainCarContinuous, perlin vs white, 2 seeds) and "
+        "write its report; prints where the report is.",
+    )
+    parser.add_argument("--out", default="demo-out", help="output dir (default demo-out)")
+    parser.add_argument("--workers", type=int, help="runs at once (default: CPU count)")
+    parser.set_defaults(func=_run_demo)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -74,6 +250,10 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_noise_demo(subparsers)
     _add_fit_normalizer(subparsers)
+    _add_train(subparsers)
+    _add_sweep(subparsers)
+    _add_report(subparsers)
+    _add_demo(subparsers)
     return parser
 
 

@@ -80,5 +80,7 @@ def test_bad_ids():
         make_env("NoSuchEnv-v9")
     with pytest.raises(ValueError, match="unknown env 'metaworld/reach-v2'"):
         make_env("metaworld/reach-v2")
+    with pytest.raises(ValueError, match="takes no env_kwargs, got: render_mode"):
+        make_env("metaworld/reach-v3", env_kwargs={"render_mode": "human"})
     with pytest.raises(ValueError, match="n_envs=0"):
         make_env("Pendulum-v1", n_envs=0)

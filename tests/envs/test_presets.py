@@ -78,3 +78,17 @@ def test_sb3_ppo_takes_the_preset():
     assert model.n_steps == 4000 and model.batch_size == 500
     assert model.clip_range(1.0) == pytest.approx(0.25)
     assert model.policy.log_std.detach().abs().max().item() == 0.0
+
+
+def test_sb3_ppo_takes_the_gsde_column():
+    venv = make_env("Pendulum-v1", n_envs=4, seed=0)
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        seed=0,
+        use_sde=True,
+        **noise_kwargs("base", "gsde"),
+        **preset("base", "gsde"),
+    )
+    assert (model.sde_sample_freq, model.n_epochs, model.batch_size) == (4, 20, 2048)
+    assert model.n_steps * model.n_envs == model.batch_size

@@ -21,13 +21,15 @@ def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]
     if suite is None:
         try:
             return gym.make(task, **env_kwargs)
-        except gym.error.Error as err:
+        except gym.error.UnregisteredEnv as err:
             known = "; ".join(f"{name}: {', '.join(ids)}" for name, ids in SUITES.items())
             raise ValueError(
                 f"unknown env '{task}' ({err}); use a gymnasium id or one of the suites' "
                 f"ids: {known}"
             ) from err
     suite.check_installed()
+    if suite.name in ("pybullet", "metaworld") and env_kwargs:
+        raise ValueError(f"suite '{suite.name}' takes no env_kwargs, got: {', '.join(env_kwargs)}")
     if suite.name == "pybullet":
         from perlin_rl.envs.pybullet_compat import make_bullet_env
 
@@ -52,8 +54,10 @@ def make_single_env(env_id: str, seed: int = 0, **env_kwargs: Any) -> gym.Env:
     :param env_id: ``"<suite>/<task>"`` (see ``SUITES``) or any gymnasium id.
     :param seed: seeds the action space (and Meta-World's task variations); the env itself is
         seeded by its first ``reset(seed=...)``, which the VecEnv of :func:`make_env` does.
-    :param env_kwargs: keyword arguments of ``gymnasium.make``.
-    :raises ValueError: an unknown env id, listing the suites' ids.
+    :param env_kwargs: keyword arguments of ``gymnasium.make`` (none for pybullet and
+        metaworld, which are not built by it).
+    :raises ValueError: an unknown env id, listing the suites' ids, or env_kwargs for pybullet
+        or metaworld.
     :raises ImportError: a suite's dependency missing, naming the ``pip install``.
     """
     suite, task = resolve(env_id)

@@ -34,9 +34,6 @@ CORNERS = {"top_left": (1, 1), "top_right": (1, 7), "bottom_right": (7, 7)}
 START_CELL = (7, 1)
 """The start cell (row, column), bottom-left."""
 
-SUCCESS_RADIUS = 0.45
-"""PointMaze's goal radius in cells: the episode ends with reward 1 inside it."""
-
 
 def maze_map(goals: tuple[str, ...]) -> list[list[int | str]]:
     """PointMaze's ``maze_map`` of :data:`LAYOUT` with goals at the named corners only.
@@ -75,7 +72,9 @@ class CornerMazeEnv(PointMazeEnv):
     **Hardness, measured.** Random actions from the start, 1000-step episodes, 30 episodes each:
     i.i.d. Gaussian actions (clipped to [-1, 1]) reached no goal; low-pass filtered Gaussian
     actions (AR(1), coefficient 0.97) reached one in 3 of 30. PPO with white noise (plain SB3
-    PPO) at the base preset: see ``docs/envs.md`` for the runs and their success rates.
+    PPO) at the base preset never learned it: MazeStatic, seeds 0-2 at 300k steps and seed 3 at
+    1M, hit the goal in 1 of 1900 training episodes; MazeRandomGoal, seeds 0-2 at 200k steps, in
+    7 of 602, all early; every final policy 0/20 in evaluation (``docs/envs.md``).
 
     :param random_goal: draw the goal from the three other corners each episode.
     :param render_mode: PointMaze's render mode.

@@ -6,12 +6,20 @@ A registry shim makes ``pybullet_envs`` importable under gym 0.26, and an adapte
 from __future__ import annotations
 
 import importlib
+import warnings
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 
 _SPECS: dict[str, Any] = {}
+
+
+def _import(module: str) -> Any:
+    with warnings.catch_warnings():
+        # pybullet_envs imports pkg_resources, which setuptools<81 still ships but flags.
+        warnings.filterwarnings("ignore", "pkg_resources is deprecated", UserWarning)
+        return importlib.import_module(module)
 
 
 def bullet_specs() -> dict[str, Any]:
@@ -43,7 +51,7 @@ def bullet_specs() -> dict[str, Any]:
     shim = _Registry(original)
     registration.registry = shim
     try:
-        importlib.import_module("pybullet_envs")
+        _import("pybullet_envs")
     finally:
         registration.registry = original
     added = {k: v for k, v in shim.items() if k not in original}
@@ -79,7 +87,7 @@ class BulletEnv(gym.Env[np.ndarray, np.ndarray]):
             known = ", ".join(sorted(k for k in specs if "Bullet" in k))
             raise ValueError(f"unknown pybullet env '{env_id}'; choose one of: {known}")
         module, _, name = specs[env_id].entry_point.partition(":")
-        self._env = getattr(importlib.import_module(module), name)(**specs[env_id].kwargs)
+        self._env = getattr(_import(module), name)(**specs[env_id].kwargs)
         self.env_id = env_id
         self.observation_space = _to_gymnasium_box(self._env.observation_space)
         self.action_space = _to_gymnasium_box(self._env.action_space)

@@ -185,7 +185,7 @@ _SUITE_LIST = (
         "pybullet==3.2.7 gym==0.26.2 'setuptools<81'",
     ),
     # Meta-World's actions move the end effector's mocap by a position increment per step:
-    # velocities, so the jerk takes two differences before the third.
+    # velocities, so the jerk takes two finite differences (appendix B.1).
     Suite(
         "metaworld",
         _METAWORLD_TASKS,

@@ -5,10 +5,15 @@ Every backend runs `execute(run_fn, config, out)` and hands its Outcome back to 
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import io
 import multiprocessing
 import os
+import pickle
 import signal
 import socket
+import sys
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -24,6 +29,7 @@ from perlin_rl.experiments.store import EvalRecord
 BACKENDS = ("local", "ray")
 RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]
 RAY_CONNECT_TIMEOUT = 5.0
+_PR_SET_PDEATHSIG = 1
 
 
 @dataclass(frozen=True)
@@ -45,17 +51,11 @@ class Outcome:
 def execute(run_fn: RunFn, config: RunConfig, out: Path | None) -> Outcome:
     """Run one config in this process and capture its records or its error.
 
-    Torch gets one thread: the harness's parallelism is across runs, and PPO's small MLPs
-    are fastest on one thread anyway; it also makes every backend compute the same numbers.
-
     :param run_fn: the training function, e.g. `perlin_rl.experiments.run.run_training`
     :param config: the run
     :param out: the sweep's output dir (TensorBoard logs, models), or None
     :return: the outcome
     """
-    import torch
-
-    torch.set_num_threads(1)
     start = time.perf_counter()
     try:
         records = list(run_fn(config, out))
@@ -125,9 +125,22 @@ class InlineBackend:
         """Nothing to release."""
 
 
-def _child(conn: Connection, run_fn: RunFn, config: RunConfig, out: Path | None) -> None:
+def _die_with_parent() -> None:
+    # A driver killed with SIGKILL cannot stop its workers; on Linux the kernel then sends
+    # them SIGTERM, so no orphan keeps training for hours.
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _child(conn: Connection, payload: bytes, out: Path | None) -> None:
     # The driver alone decides when to stop: a terminal's Ctrl-C also reaches this process.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    # The run function and config arrive pickled so that the imports they need happen here,
+    # with the notices gym and gymnasium-robotics print on import silenced.
+    with contextlib.redirect_stderr(io.StringIO()):
+        run_fn, config = pickle.loads(payload)
     outcome = execute(run_fn, config, out)
     try:
         conn.send(outcome)
@@ -157,8 +170,9 @@ class LocalBackend:
     def submit(self, config: RunConfig) -> None:
         """Start a process for the run."""
         receiver, sender = self._context.Pipe(duplex=False)
+        payload = pickle.dumps((self._run_fn, config))
         process = self._context.Process(
-            target=_child, args=(sender, self._run_fn, config, self._out), name=config.run_id
+            target=_child, args=(sender, payload, self._out), name=config.run_id
         )
         process.start()
         sender.close()

@@ -18,7 +18,7 @@ BOX_NOISES = ("white", "pink", "halfbeta", "perlin")
 
 
 def box_trajectories(
-    kinds: tuple[str, ...] = BOX_NOISES, steps: int = 1000, seed: int = 0
+    kinds: tuple[str, ...] = BOX_NOISES, steps: int = 1000, seed: int = 0, k_speed: float = 0.33
 ) -> dict[str, np.ndarray]:
     """Drive the exploration box with each noise from the centre, the noise value the action.
 
@@ -26,13 +26,18 @@ def box_trajectories(
         parameters (pink and halfbeta generate sequences of ``steps``, the episode).
     :param steps: the trajectory length.
     :param seed: the seed of every noise (the same for each kind).
+    :param k_speed: Perlin's speed (the paper's 0.33 by default; smaller is smoother).
     :return: kind -> positions, an array ``(steps + 1, 2)`` starting at the centre.
     """
     if steps < 2:
         raise ValueError(f"steps={steps} must be at least 2")
     out = {}
     for kind in kinds:
-        extra = {"seq_len": steps} if kind in ("pink", "halfbeta", "colored") else {}
+        extra: dict[str, float] = {}
+        if kind in ("pink", "halfbeta", "colored"):
+            extra["seq_len"] = steps
+        elif kind == "perlin":
+            extra["k_speed"] = k_speed
         noise = make_noise(kind, shape=(1, 2), seed=seed, **extra)
         env = ExplorationBox()
         obs, _ = env.reset(seed=seed)
@@ -45,13 +50,14 @@ def box_trajectories(
 
 
 def write_box_figure(
-    out_path: str | Path, steps: int = 1000, seed: int = 0, bins: int = 20
+    out_path: str | Path, steps: int = 1000, seed: int = 0, bins: int = 20, k_speed: float = 0.33
 ) -> dict[str, float]:
     """Write figure 1's analogue as a PNG: one panel per noise, its coverage in the title.
 
     :param out_path: the PNG to write (its folder is created).
     :param steps: the length of each trajectory.
     :param seed: the seed of every noise.
+    :param k_speed: Perlin's speed.
     :param bins: the coverage grid is ``bins x bins`` cells of the box.
     :return: noise kind -> coverage, the fraction of grid cells the particle visited.
     """
@@ -60,7 +66,7 @@ def write_box_figure(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    paths = box_trajectories(BOX_NOISES, steps, seed)
+    paths = box_trajectories(BOX_NOISES, steps, seed, k_speed)
     env = ExplorationBox()
     covered = {k: float(coverage(p, env.low, env.high, bins)) for k, p in paths.items()}
     fig, axes = plt.subplots(1, len(paths), figsize=(3.2 * len(paths), 3.4))
@@ -68,7 +74,8 @@ def write_box_figure(
         ax.plot(path[:, 0], path[:, 1], lw=0.8)
         ax.plot(*path[0], "ko", ms=4)
         ax.set(xlim=(env.low[0], env.high[0]), ylim=(env.low[1], env.high[1]), aspect="equal")
-        ax.set_title(f"{kind}: coverage {covered[kind]:.0%}")
+        label = f"perlin (k_speed {k_speed:g})" if kind == "perlin" else kind
+        ax.set_title(f"{label}: coverage {covered[kind]:.0%}")
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle(f"A particle driven by each noise in the exploration box ({steps} steps)")

@@ -5,8 +5,10 @@ A run is one (env, noise, seed) with its settings; the hash of its resolved conf
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import inspect
+import io
 import json
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -30,6 +32,18 @@ _RESERVED_PPO_ARGS = frozenset(
 _RESERVED_POLICY_ARGS = frozenset(
     {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
 )
+
+
+def import_quietly() -> None:
+    """Import the env and SB3 stacks with the notices they print on import silenced.
+
+    gym 0.26 (needed by pybullet) prints that it is unmaintained and gymnasium-robotics prints
+    a note on Adroit rewards, to stderr, on every import; neither concerns a harness user, and
+    a bad-input error must stay one line.
+    """
+    with contextlib.redirect_stderr(io.StringIO()):
+        import perlin_rl.envs
+        import perlin_rl.sb3  # noqa: F401
 
 
 def noise_kinds() -> tuple[str, ...]:
@@ -63,6 +77,23 @@ def policy_arguments() -> tuple[str, ...]:
 
     names = inspect.signature(ActorCriticPolicy).parameters
     return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
+
+
+def check_env(env_id: str) -> None:
+    """Check that an env id names a suite's env or a registered gymnasium env.
+
+    :param env_id: `"<suite>/<task>"` or a gymnasium id
+    :raises ValueError: naming the id and the suites' ids
+    """
+    import gymnasium
+
+    from perlin_rl.envs import SUITES
+    from perlin_rl.envs.suites import resolve
+
+    suite, _ = resolve(env_id)
+    if suite is None and env_id not in gymnasium.registry:
+        known = ", ".join(env for envs in SUITES.values() for env in envs)
+        raise ValueError(f"unknown env {env_id!r}; use a gymnasium id or one of: {known}")
 
 
 def _choose(kind: str, value: object, allowed: Iterable[str]) -> ValueError:
@@ -178,9 +209,7 @@ class RunConfig(RunSettings):
     @field_validator("env")
     @classmethod
     def _check_env(cls, env: str) -> str:
-        from perlin_rl.envs import suite_of
-
-        suite_of(env)
+        check_env(env)
         return env
 
     @property
@@ -202,17 +231,29 @@ class RunConfig(RunSettings):
         """
         from perlin_rl.envs import preset
 
-        return merge(preset(self.suite, noise=self.noise.kind), self.algo_kwargs)
+        base = preset(self.suite, noise=self.noise.kind, n_envs=self.n_envs)
+        return merge(base, self.algo_kwargs)
+
+    def resolved_noise_kwargs(self) -> dict[str, Any]:
+        """Return the noise parameters of the run: the suite table's under the arm's own.
+
+        :return: a new dict (e.g. Perlin's `k_speed`, gSDE's `sde_sample_freq`)
+        """
+        from perlin_rl.envs import noise_kwargs
+
+        return merge(noise_kwargs(self.suite, noise=self.noise.kind), self.noise.noise_kwargs)
 
     def resolved(self) -> dict[str, Any]:
-        """Return the JSON form of everything that determines the run, preset included.
+        """Return the JSON form of everything that determines the run, presets included.
 
-        :return: the config fields and the resolved PPO arguments (classes as dotted names)
+        :return: the config fields, the resolved PPO arguments (classes as dotted names) and
+            the resolved noise parameters
         """
         return {
             "config": self.model_dump(mode="json"),
             "suite": self.suite,
             "ppo": jsonable(self.resolved_algo_kwargs()),
+            "noise_kwargs": jsonable(self.resolved_noise_kwargs()),
         }
 
 
@@ -259,10 +300,8 @@ class SweepConfig(RunSettings):
     @field_validator("envs")
     @classmethod
     def _check_envs(cls, envs: list[str]) -> list[str]:
-        from perlin_rl.envs import suite_of
-
         for env in envs:
-            suite_of(env)
+            check_env(env)
         return envs
 
     @model_validator(mode="after")

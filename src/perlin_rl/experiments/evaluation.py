@@ -40,7 +40,9 @@ class JerkMeter:
         self._sum = np.zeros(n_envs)
         self._count = np.zeros(n_envs, dtype=np.int64)
 
-    def update(self, actions: np.ndarray, dones: np.ndarray, active: np.ndarray | None = None) -> None:
+    def update(
+        self, actions: np.ndarray, dones: np.ndarray, active: np.ndarray | None = None
+    ) -> None:
         """Add one step's executed actions.
 
         :param actions: shape (n_envs, ...)

@@ -64,8 +64,8 @@ def load_results(store: ResultsStore) -> tuple[pd.DataFrame, pd.DataFrame]:
     """
     runs = pd.DataFrame(store.runs("complete"))
     records = pd.DataFrame(store.records())
-    if runs.empty:
-        return runs, records
+    if runs.empty or records.empty:
+        return runs.iloc[0:0], records
     records = records[records["run_id"].isin(runs["run_id"])]
     return runs, records.merge(runs[["run_id", "env", "suite", "noise", "seed"]], on="run_id")
 

@@ -218,6 +218,7 @@ class ResultsStore:
         )
         self._write(
             [
+                # Completing a run again (after a manual reset) replaces, never adds, records.
                 ("DELETE FROM evaluations WHERE run_id = ?", (run_id,)),
                 *((insert, row) for row in rows),
                 (update, (utc_now(), wall_time, run_id)),

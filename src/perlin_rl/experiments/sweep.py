@@ -8,11 +8,12 @@ from __future__ import annotations
 import fcntl
 import json
 import signal
+import sqlite3
 import sys
 import threading
 from collections import deque
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager, nullcontext, suppress
 from dataclasses import dataclass, field
 from functools import partial
 from importlib import metadata
@@ -228,6 +229,10 @@ def _drive(
                     store.start(run.run_id)
                     backend.submit(run)
                 for outcome in backend.wait(_POLL_SECONDS):
+                    if outcome.records is None and stop is not None and stop.requested:
+                        # Ctrl-C reaches the whole process group: a worker or Ray node that it
+                        # killed did not fail; its run stays to do.
+                        continue
                     if outcome.records is not None:
                         store.complete(outcome.run_id, outcome.records, outcome.wall_time or 0.0)
                         if progress is not None:
@@ -240,8 +245,12 @@ def _drive(
                 if progress is not None:
                     progress.update(task, running=len(backend.active()), failed=len(failures))
         finally:
-            store.reset(backend.cancel())
+            interrupted = backend.cancel()
             backend.close()
+            with suppress(sqlite3.Error):
+                # If the store cannot be written (a full disk), these runs stay "running",
+                # which a resumed sweep reruns just the same.
+                store.reset(interrupted)
     return _summary(store, total, failures, bool(stop is not None and stop.requested))
 
 

@@ -12,8 +12,6 @@ from contextlib import contextmanager
 
 import numpy as np
 from rliable import library as rly
-from rliable import metrics as rly_metrics
-from scipy import stats
 
 # rliable's bootstrap needs two runs to resample anything; with one the CI is undefined.
 MIN_RUNS_FOR_CI = 2
@@ -39,7 +37,15 @@ def iqm(scores: np.ndarray, axis: int | None = None) -> np.ndarray:
     :param axis: the axis to aggregate, None = all values
     :return: the IQM (a scalar array for axis=None)
     """
-    return np.asarray(stats.trim_mean(np.asarray(scores, dtype=float), 0.25, axis=axis))
+    values = np.asarray(scores, dtype=float)
+    if axis is None:
+        values, axis = values.reshape(-1), 0
+    values = np.moveaxis(values, axis, 0)
+    # As scipy.stats.trim_mean (rliable's IQM) cuts: int(0.25 * n) from each end, but on a
+    # sort rather than a partition per call, which keeps bootstrap loops fast.
+    n = values.shape[0]
+    cut = int(0.25 * n)
+    return np.asarray(np.mean(np.sort(values, axis=0)[cut : n - cut], axis=0))
 
 
 def _bootstrap(
@@ -75,9 +81,7 @@ def iqm_ci(
     :return: (IQM, lower, upper); lower and upper are NaN with fewer than 2 runs
     """
     scores = _as_runs_by_tasks(scores)
-    point, low, high = _bootstrap(
-        scores, lambda s: np.array([rly_metrics.aggregate_iqm(s)]), reps, confidence, seed
-    )
+    point, low, high = _bootstrap(scores, lambda s: np.array([iqm(s)]), reps, confidence, seed)
     return float(point[0]), float(low[0]), float(high[0])
 
 

@@ -152,6 +152,11 @@ class NoiseProcess(ABC):
         """Return the envs named by `indices` as a sorted int64 array without repeats."""
         if indices is None:
             return np.arange(self._n_envs)
+        if isinstance(indices, Integral | str):
+            raise ValueError(
+                f"reset indices must be None or an iterable of env indices in "
+                f"[0, {self._n_envs - 1}], got {indices!r}"
+            )
         raw = list(indices.ravel() if isinstance(indices, np.ndarray) else indices)
         bad = [
             i

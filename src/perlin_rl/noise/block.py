@@ -17,7 +17,7 @@ from perlin_rl.noise.base import NoiseProcess
 # A block holds about this many values: large enough to amortise numpy's per-call overhead,
 # small enough to stay in cache.
 _BLOCK_VALUES = 2**16
-_MIN_BLOCK_STEPS = 64
+_MIN_BLOCK_STEPS = 8
 _MAX_BLOCK_STEPS = 4096
 
 
@@ -49,6 +49,11 @@ class BlockNoise(NoiseProcess):
         self._block = np.empty((0, self._n_envs, self._n_dims), dtype=np.float32)
         self._rows = self._block.reshape((0, *self._shape))
 
+    @property
+    def block_steps(self) -> int:
+        """The number of steps computed at once (about 65536 values, 8 to 4096 steps)."""
+        return self._block_steps
+
     def _start(self) -> None:
         """Draw the first episode seeds and compute the first block; subclasses call it last."""
         self._episode_seeds = self._draw_seeds(self._n_envs)
@@ -69,7 +74,9 @@ class BlockNoise(NoiseProcess):
 
     def _fill(self, next_steps: np.ndarray) -> None:
         # A new array each time: rows already handed out stay valid for the caller.
-        self._block = self._values(self._episode_seeds, next_steps, self._block_steps)
+        block = self._values(self._episode_seeds, next_steps, self._block_steps)
+        # Contiguous, so that `_rows` is a view and a reset's writes reach it.
+        self._block = np.ascontiguousarray(block)
         self._rows = self._block.reshape((self._block_steps, *self._shape))
         self._block_start = next_steps
         self._cursor = 0

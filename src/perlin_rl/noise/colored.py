@@ -17,12 +17,35 @@ from perlin_rl.noise.base import NoiseProcess, check_int_at_least
 DEFAULT_SEQ_LEN = 1000
 
 
+def colorednoise_variance(beta: float, seq_len: int) -> float:
+    """Return E[y_t^2] of `colorednoise.powerlaw_psd_gaussian(beta, seq_len)` (fmin = 0).
+
+    The package scales by a sigma that leaves out the zero-frequency component it draws, so
+    its variance exceeds 1: 1.07 for pink noise of 1000 steps, 1.3 for beta = 2.
+
+    :param beta: the spectral exponent
+    :param seq_len: the sequence length
+    :return: the exact expected mean square of one value
+    """
+    freqs = np.fft.rfftfreq(seq_len)
+    freqs[0] = freqs[1]
+    scale2 = freqs**-beta
+    nyquist = 0.25 if seq_len % 2 == 0 else 1.0
+    sigma2 = 4 * (np.sum(scale2[1:-1]) + nyquist * scale2[-1])
+    # Per component: DC and an even length's Nyquist term are real with variance 2 scale^2;
+    # the others are complex, contributing 4 scale^2 to n^2 Var(y_t).
+    drawn = 2 * scale2[0] + 4 * np.sum(scale2[1:-1]) + (2 if seq_len % 2 == 0 else 4) * scale2[-1]
+    return float(drawn / sigma2)
+
+
 class ColoredNoise(NoiseProcess):
     """Gaussian noise with power spectral density 1/f^beta, unit variance in expectation.
 
     Each env holds one sequence of `seq_len` steps per dimension; a reset of that env, or
     reaching the end of its sequence, draws a new one. beta = 0 is white noise, larger beta is
-    more correlated; pink noise (beta = 1) is the baseline of Eberhard et al. (2023).
+    more correlated; pink noise (beta = 1) is the baseline of Eberhard et al. (2023). The
+    package's sequences are divided by their exact expected std (`colorednoise_variance`), so
+    E[x^2] = 1 at every step; a single sequence still has a random mean and a variance below 1.
 
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator (None = fresh entropy)
@@ -48,6 +71,7 @@ class ColoredNoise(NoiseProcess):
         self._sequences = np.empty((self._seq_len, self._n_envs, self._n_dims), dtype=np.float32)
         self._steps = np.zeros(self._n_envs, dtype=np.int64)
         self._all_envs = np.arange(self._n_envs)
+        self._scale = 1.0 / np.sqrt(colorednoise_variance(self._beta, self._seq_len))
         self._renew(self._all_envs)
 
     @property
@@ -59,7 +83,7 @@ class ColoredNoise(NoiseProcess):
         sequences = colorednoise.powerlaw_psd_gaussian(
             self._beta, (envs.size, self._n_dims, self._seq_len), random_state=self._rng
         )
-        self._sequences[:, envs] = np.moveaxis(sequences, -1, 0)
+        self._sequences[:, envs] = np.moveaxis(sequences, -1, 0) * self._scale
         self._steps[envs] = 0
         self._after_steps_change()
 
@@ -97,13 +121,15 @@ class ColoredNoise(NoiseProcess):
 
     def _set_state(self, state: dict[str, Any]) -> None:
         sequences = np.asarray(state["sequences"], dtype=np.float32)
-        if sequences.shape != self._sequences.shape:
+        steps = np.asarray(state["steps"], dtype=np.int64)
+        if sequences.shape != self._sequences.shape or steps.shape != (self._n_envs,):
             raise ValueError(
-                f"state_dict has sequences of shape {sequences.shape}; this process needs "
-                f"{self._sequences.shape}"
+                f"state_dict has sequences of shape {sequences.shape} and steps of shape "
+                f"{steps.shape}; this process needs {self._sequences.shape} and "
+                f"({self._n_envs},)"
             )
         self._sequences = sequences.copy()
-        self._steps = np.asarray(state["steps"], dtype=np.int64).copy()
+        self._steps = steps.copy()
         self._after_steps_change()
 
 

@@ -11,12 +11,17 @@ from typing import Any
 
 import numpy as np
 
-from perlin_rl.noise.base import check_int_at_least, check_positive
+from perlin_rl.noise.base import check_int_at_least
 from perlin_rl.noise.block import BlockNoise
 from perlin_rl.noise.hashing import chain, seed_key, standard_normal_pair
 from perlin_rl.noise.lines import line_fraction, line_values
 from perlin_rl.noise.normalize import Normalizer, get_normalizer
-from perlin_rl.noise.perlin_process import DEFAULT_K_OFFSET, DEFAULT_K_SPEED, check_normalize
+from perlin_rl.noise.perlin_process import (
+    DEFAULT_K_OFFSET,
+    DEFAULT_K_SPEED,
+    check_k_speed,
+    check_normalize,
+)
 
 
 def hashed_normal(seeds: np.ndarray, start: np.ndarray, n_steps: int, n_dims: int) -> np.ndarray:
@@ -30,8 +35,8 @@ def hashed_normal(seeds: np.ndarray, start: np.ndarray, n_steps: int, n_dims: in
     """
     steps = start[None, :] + np.arange(n_steps)[:, None]
     key = chain(seed_key(seeds)[None, :], steps)[..., None]
-    first, second = standard_normal_pair(chain(key, np.arange((n_dims + 1) // 2)))
-    return np.concatenate([first, second], axis=-1)[..., :n_dims].astype(np.float32)
+    first, second = standard_normal_pair(chain(key, np.arange((n_dims + 1) // 2)), np.float32)
+    return np.concatenate([first, second], axis=-1)[..., :n_dims]
 
 
 class HarmonicPerlinNoise(BlockNoise):
@@ -44,7 +49,7 @@ class HarmonicPerlinNoise(BlockNoise):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
     :param octaves: the number of octaves (>= 1; 1 is plain Perlin noise)
-    :param k_speed: speed of the first octave (> 0)
+    :param k_speed: speed of the first octave (> 0; no octave's speed may be an integer)
     :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
     :param normalize: "poly" or "quantile", applied to every octave
     """
@@ -62,7 +67,9 @@ class HarmonicPerlinNoise(BlockNoise):
     ) -> None:
         self._octaves = check_int_at_least(octaves, "octaves", 1)
         super().__init__(shape, seed, n_seeds=self._octaves)
-        self._k_speed = check_positive(k_speed, "k_speed")
+        self._k_speed = check_k_speed(k_speed)
+        for octave in range(1, self._octaves):
+            check_k_speed(self._k_speed * 2**octave, f"k_speed * 2^{octave} (octave {octave})")
         self._y_frac = line_fraction(k_offset)
         self._k_offset = float(k_offset)
         self._normalize = check_normalize(normalize)
@@ -105,7 +112,7 @@ class DirtyPerlinNoise(BlockNoise):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
     :param dirty_ratio: the weight f in [0, 1] of the white part; the paper shows 1/3
-    :param k_speed: speed of the Perlin part (> 0)
+    :param k_speed: speed of the Perlin part (> 0, not an integer)
     :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
     :param normalize: "poly" or "quantile", applied to the Perlin part
     """
@@ -129,7 +136,7 @@ class DirtyPerlinNoise(BlockNoise):
         ):
             raise ValueError(f"dirty_ratio must be a number in [0, 1], got {dirty_ratio!r}")
         self._dirty_ratio = float(dirty_ratio)
-        self._k_speed = check_positive(k_speed, "k_speed")
+        self._k_speed = check_k_speed(k_speed)
         self._y_frac = line_fraction(k_offset)
         self._k_offset = float(k_offset)
         self._normalize = check_normalize(normalize)

@@ -63,13 +63,22 @@ def unit_angle(key: np.ndarray, dtype: type = np.float64) -> np.ndarray:
     return (key >> 40).astype(dtype) * dtype(_TWO_PI / 2**24)
 
 
-def standard_normal_pair(key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Turn hash keys into two independent N(0, 1) values each (Box-Muller on 32-bit halves).
+def standard_normal_pair(
+    key: np.ndarray, dtype: type = np.float64
+) -> tuple[np.ndarray, np.ndarray]:
+    """Turn hash keys into two independent N(0, 1) values each (Box-Muller).
+
+    float64 uses the two 32-bit halves of the key, float32 two 24-bit fields (|z| <= 5.8).
 
     :param key: uint64 keys
-    :return: two float64 arrays of the shape of `key`
+    :param dtype: float type of the result
+    :return: two arrays of the shape of `key`
     """
-    u1 = ((key >> 32) + 1).astype(np.float64) * 2.0**-32
-    u2 = (key & 0xFFFFFFFF).astype(np.float64) * (_TWO_PI * 2.0**-32)
-    radius = np.sqrt(-2.0 * np.log(u1))
+    if dtype == np.float32:
+        u1 = ((key >> 40) + 1).astype(np.float32) * np.float32(2.0**-24)
+        u2 = ((key >> 8) & 0xFFFFFF).astype(np.float32) * np.float32(_TWO_PI * 2.0**-24)
+    else:
+        u1 = ((key >> 32) + 1).astype(np.float64) * 2.0**-32
+        u2 = (key & 0xFFFFFFFF).astype(np.float64) * (_TWO_PI * 2.0**-32)
+    radius = np.sqrt(dtype(-2.0) * np.log(u1))
     return radius * np.cos(u2), radius * np.sin(u2)

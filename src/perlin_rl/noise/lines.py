@@ -6,6 +6,7 @@ Dimension i of an env samples Perlin(t * k_speed, y_i), y_i = 2 i + frac(k_offse
 from __future__ import annotations
 
 import math
+from numbers import Real
 
 import numpy as np
 
@@ -25,11 +26,7 @@ def line_fraction(k_offset: float) -> float:
     :param k_offset: the offset parameter of the process
     :return: frac(k_offset) in (0, 1)
     """
-    if (
-        isinstance(k_offset, bool)
-        or not isinstance(k_offset, int | float)
-        or not math.isfinite(k_offset)
-    ):
+    if isinstance(k_offset, bool) or not isinstance(k_offset, Real) or not math.isfinite(k_offset):
         raise ValueError(f"k_offset must be a finite number, got {k_offset!r}")
     fraction = float(k_offset) - math.floor(k_offset)
     if fraction == 0.0:
@@ -97,7 +94,10 @@ def line_values(
     pairs = np.stack([slope, intercept], axis=2)
     cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
 
-    gathered = cells[np.arange(m)[None, :], column - first[None, :]]
+    # One flat row index per (step, env): np.take copies contiguous rows, faster than 2-D
+    # fancy indexing.
+    row = column - first[None, :] + (np.arange(m) * (n_cols - 1))[None, :]
+    gathered = np.take(cells.reshape(m * (n_cols - 1), 4, n_dims), row, axis=0)
     w = smoothstep(fx)
     coef = np.stack([(1 - w) * fx, 1 - w, w * (fx - 1), w], axis=-1)
     return np.einsum("smk,smkd->smd", coef, gathered)

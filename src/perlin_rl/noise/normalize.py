@@ -13,12 +13,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize, special, stats
+from scipy import optimize, stats
 
 from perlin_rl.noise.lines import line_fraction, line_values
 
 NORMALIZE_METHODS = ("poly", "quantile")
 SHIPPED_PATH = Path(__file__).with_name("data") / "normalizers.json"
+# The shipped polynomial: first order (the paper's), fitted on the first two moments, which
+# gives exact unit variance; `perlin-rl fit-normalizer` defaults to the same settings.
+SHIPPED_DEGREE = 1
+SHIPPED_MOMENTS = 2
+SHIPPED_SAMPLES = 4_000_000
 # Fits for offsets other than the shipped one are made on first use with these settings.
 ON_THE_FLY_SAMPLES = 1_000_000
 # An irrational step along x visits the cell positions uniformly, as a long rollout does.
@@ -33,7 +38,9 @@ def normal_moments(k: int) -> np.ndarray:
     :param k: the number of moments
     :return: float64 array (k,)
     """
-    return np.array([0.0 if m % 2 else float(special.factorial2(m - 1)) for m in range(1, k + 1)])
+    return np.array(
+        [0.0 if m % 2 else math.prod(range(m - 1, 0, -2)) for m in range(1, k + 1)], float
+    )
 
 
 def sample_line_marginal(n_samples: int, y_frac: float, seed: int = 0) -> np.ndarray:
@@ -124,6 +131,13 @@ class QuantileNormalizer:
 Normalizer = PolyNormalizer | QuantileNormalizer
 
 
+def _check_fit(degree: object, n_moments: object) -> None:
+    if isinstance(degree, bool) or not isinstance(degree, int) or degree < 1 or degree % 2 == 0:
+        raise ValueError(f"degree must be an odd integer >= 1 (1, 3, 5, ...), got {degree!r}")
+    if isinstance(n_moments, bool) or not isinstance(n_moments, int) or n_moments < 2:
+        raise ValueError(f"moments must be an integer >= 2, got {n_moments!r}")
+
+
 def fit_poly(samples: np.ndarray, degree: int, n_moments: int) -> PolyNormalizer:
     """Fit the odd polynomial that minimises the moment error E of section 3.2.
 
@@ -134,10 +148,7 @@ def fit_poly(samples: np.ndarray, degree: int, n_moments: int) -> PolyNormalizer
     :param n_moments: the number k >= 2 of moments matched
     :return: the fitted normaliser
     """
-    if isinstance(degree, bool) or not isinstance(degree, int) or degree < 1 or degree % 2 == 0:
-        raise ValueError(f"degree must be an odd integer >= 1 (1, 3, 5, ...), got {degree!r}")
-    if isinstance(n_moments, bool) or not isinstance(n_moments, int) or n_moments < 2:
-        raise ValueError(f"moments must be an integer >= 2, got {n_moments!r}")
+    _check_fit(degree, n_moments)
     target = normal_moments(n_moments)
     x = np.asarray(samples, dtype=np.float64)
     powers = np.stack([x ** (2 * i + 1) for i in range(degree // 2 + 1)])
@@ -179,6 +190,8 @@ class NormalizerFit:
     :param raw_std: the std of the raw samples
     :param y_frac: the fractional offset of the sampling lines
     :param n_samples: the number of samples fitted on
+    :param monotone: whether the polynomial increases over the range of the samples (a map
+        that folds the range is no valid normaliser)
     """
 
     normalizer: PolyNormalizer
@@ -187,6 +200,7 @@ class NormalizerFit:
     raw_std: float
     y_frac: float
     n_samples: int
+    monotone: bool
 
     def describe(self) -> str:
         """Return the coefficients and measured moments as printable lines."""
@@ -198,7 +212,7 @@ class NormalizerFit:
             f"degree {self.normalizer.degree}, {self.n_moments} moments matched, "
             f"{self.n_samples} samples on lines with offset {self.y_frac:.6f} "
             f"(raw std {self.raw_std:.6f})",
-            f"coefficients: {coefs}",
+            f"coefficients: {coefs} ({'' if self.monotone else 'NOT '}monotone on the samples)",
             "moment  measured  N(0,1)",
         ]
         lines += [
@@ -209,9 +223,9 @@ class NormalizerFit:
 
 
 def fit_normalizer(
-    degree: int = 1,
-    n_moments: int = 4,
-    n_samples: int = 2_000_000,
+    degree: int = SHIPPED_DEGREE,
+    n_moments: int = SHIPPED_MOMENTS,
+    n_samples: int = SHIPPED_SAMPLES,
     seed: int = 0,
     k_offset: float = math.pi,
 ) -> NormalizerFit:
@@ -226,12 +240,17 @@ def fit_normalizer(
     """
     if isinstance(n_samples, bool) or not isinstance(n_samples, int) or n_samples < 10_000:
         raise ValueError(f"samples must be an integer >= 10000, got {n_samples!r}")
+    _check_fit(degree, n_moments)
     y_frac = line_fraction(k_offset)
     samples = sample_line_marginal(n_samples, y_frac, seed)
     poly = fit_poly(samples, degree, n_moments)
     y = poly(samples)
     moments = tuple(float(m) for m in raw_moments(y, max(n_moments, 4)))
-    return NormalizerFit(poly, n_moments, moments, float(samples.std()), y_frac, n_samples)
+    grid = np.linspace(samples.min(), samples.max(), 1001)
+    monotone = bool(np.all(np.diff(poly(grid)) > 0))
+    return NormalizerFit(
+        poly, n_moments, moments, float(samples.std()), y_frac, n_samples, monotone
+    )
 
 
 @functools.cache
@@ -269,9 +288,9 @@ def get_normalizer(method: str, y_frac: float) -> Normalizer:
 
 def write_shipped(
     path: Path = SHIPPED_PATH,
-    degree: int = 1,
-    n_moments: int = 2,
-    n_samples: int = 4_000_000,
+    degree: int = SHIPPED_DEGREE,
+    n_moments: int = SHIPPED_MOMENTS,
+    n_samples: int = SHIPPED_SAMPLES,
     seed: int = 0,
 ) -> None:
     """Refit both normalisers for the default offset frac(pi) and write them as JSON.

@@ -32,6 +32,25 @@ def check_normalize(normalize: object) -> str:
     return str(normalize)
 
 
+def check_k_speed(k_speed: object, name: str = "k_speed") -> float:
+    """Return `k_speed` as a float if it is finite, > 0 and not an integer, else raise.
+
+    An integer step lands every sample on a lattice column, where the marginal law differs
+    (std 0.54 after the normaliser) and consecutive samples are independent.
+
+    :param k_speed: the candidate step length along the sampling lines
+    :param name: the parameter name used in the error message
+    :return: the step length
+    """
+    speed = check_positive(k_speed, name)
+    if speed.is_integer():
+        raise ValueError(
+            f"{name} must not be an integer, got {k_speed!r}: every step would land on a "
+            "lattice column; use a value such as 0.33"
+        )
+    return speed
+
+
 class PerlinNoise(BlockNoise):
     """Perlin noise sampled along one line per action dimension, normalised to N(0, 1).
 
@@ -41,8 +60,8 @@ class PerlinNoise(BlockNoise):
 
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
-    :param k_speed: step length along the line (> 0); the smoothness knob: lower is smoother,
-        about 1 / k_speed steps per lattice cell. The paper uses 0.33.
+    :param k_speed: step length along the line (> 0, not an integer); the smoothness knob:
+        lower is smoother, about 1 / k_speed steps per lattice cell. The paper uses 0.33.
     :param k_offset: sets the fractional offset of the lines; only frac(k_offset) matters and
         must not be 0. The shipped normalisers are for the default pi; other offsets get a
         normaliser fitted on first use (about a second).
@@ -61,7 +80,7 @@ class PerlinNoise(BlockNoise):
         normalize: str = "poly",
     ) -> None:
         super().__init__(shape, seed)
-        self._k_speed = check_positive(k_speed, "k_speed")
+        self._k_speed = check_k_speed(k_speed)
         self._y_frac = line_fraction(k_offset)
         self._k_offset = float(k_offset)
         self._normalize = check_normalize(normalize)

@@ -8,18 +8,20 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import numpy as np
-from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.noise import ActionNoise, VectorizedActionNoise
 
 from perlin_rl.noise import NoiseProcess
 
 
-class ProcessActionNoise(ActionNoise):
+class ProcessActionNoise(VectorizedActionNoise):
     """Action noise ``sigma * eps`` with eps one step of a noise process, one row per env.
 
     TD3 and DDPG add it to the deterministic action in SB3's scaled action space [-1, 1] and
     clip; ``sigma`` is therefore the exploration std as a fraction of half the action range
     (0.1 is the usual value). After each step SB3 calls ``reset(indices=[i])`` for every env
-    ``i`` whose episode ended (``reset()`` when there is a single env).
+    ``i`` whose episode ended (``reset()`` when there is a single env). It is a
+    ``VectorizedActionNoise`` so that SB3 does not wrap it in one copy per env: the process
+    already holds one independent stream per env.
 
     :param process: the noise, of shape ``(n_envs, action_dim)`` with ``n_envs`` the number of
         envs of the training VecEnv
@@ -27,7 +29,8 @@ class ProcessActionNoise(ActionNoise):
     """
 
     def __init__(self, process: NoiseProcess, sigma: float | np.ndarray = 0.1) -> None:
-        super().__init__()
+        # VectorizedActionNoise.__init__ would deep-copy a per-env base noise; there is none.
+        ActionNoise.__init__(self)
         if len(process.shape) != 2:
             raise ValueError(
                 f"the noise process has shape {process.shape}; it must be (n_envs, action_dim)"

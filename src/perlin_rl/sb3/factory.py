@@ -63,11 +63,12 @@ def make_model(
     """
     if algo not in ALGOS:
         raise ValueError(f"unknown algo {algo!r}; choose one of: {', '.join(ALGOS)}")
-    for owned in ("policy", "use_sde", "action_noise"):
+    for owned in ("policy", "use_sde", "sde_sample_freq", "action_noise"):
         if owned in algo_kwargs:
             raise ValueError(
                 f"make_model sets {owned!r} from noise={noise!r}; do not pass it "
-                "(build the algorithm directly to choose it yourself)"
+                "(sde_sample_freq goes in noise_kwargs of gsde; build the algorithm directly "
+                "to choose the others yourself)"
             )
     env = maybe_make_env(env, verbose=0)
     check_box_action_space(env.action_space)
@@ -106,7 +107,8 @@ def _make_gsde(
     unknown = sorted(set(kwargs) - set(GSDE_KWARGS))
     if unknown:
         raise ValueError(
-            f"noise 'gsde' does not take {', '.join(unknown)}; it accepts: {', '.join(GSDE_KWARGS)}"
+            f"noise 'gsde' does not take {', '.join(map(repr, unknown))}; "
+            f"it accepts: {', '.join(GSDE_KWARGS)}"
         )
     model = cls(
         "MlpPolicy",

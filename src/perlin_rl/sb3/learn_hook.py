@@ -44,7 +44,9 @@ def _check_action_noise(model: BaseAlgorithm) -> None:
         )
 
 
-def _with_noise_callbacks(callback: MaybeCallback, streams: NoiseStreams | None) -> list:
+def _with_noise_callbacks(
+    callback: MaybeCallback, streams: NoiseStreams | None
+) -> list[BaseCallback]:
     """Return ``[NoiseStreamCallback, *user callbacks, CollectionWindowCallback]``."""
     if callback is None:
         user: list[BaseCallback] = []

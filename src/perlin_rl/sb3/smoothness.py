@@ -34,8 +34,9 @@ class RunningJerk:
         """
         current = np.array(actions, dtype=np.float64).reshape(self.n_envs, -1)
         if self._previous is not None:
-            squared = np.mean((current - self._previous) ** 2, axis=1)
-            self._sum += np.where(self._continues, squared, 0.0)
+            jerk = current - self._previous
+            # Summed over dimensions here, divided by their number in per_env: fewer ops a step.
+            self._sum += np.einsum("ij,ij->i", jerk, jerk) * self._continues
             self._count += self._continues
         self._previous = current
         self._continues = ~np.asarray(dones, dtype=bool).reshape(self.n_envs)
@@ -47,8 +48,11 @@ class RunningJerk:
 
     def per_env(self) -> np.ndarray:
         """Return each env's MSJ since the last ``clear``, NaN for an env without a jerk yet."""
+        dims = 1 if self._previous is None else self._previous.shape[1]
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(self._count > 0, self._sum / np.maximum(self._count, 1), np.nan)
+            return np.where(
+                self._count > 0, self._sum / (dims * np.maximum(self._count, 1)), np.nan
+            )
 
     def value(self) -> float | None:
         """Return the mean over envs of their MSJ, or None if no env has a jerk yet."""

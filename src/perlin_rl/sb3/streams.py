@@ -104,7 +104,7 @@ class NoiseStreams:
         :param batch_size: number of observations of the call
         :return: float32 standard-normal-marginal noise, one row per observation
         """
-        return self._process_for(batch_size).sample()
+        return self.process_for(batch_size).sample()
 
     def reset_training(self, indices: Iterable[int] | None = None) -> None:
         """Restart the training streams of the envs named (all if None), e.g. at episode ends.
@@ -120,9 +120,15 @@ class NoiseStreams:
         :param batch_size: number of observations of the calls
         :param indices: rows (envs) whose episode starts
         """
-        self._process_for(batch_size).reset(indices)
+        self.process_for(batch_size).reset(indices)
 
-    def _process_for(self, batch_size: int) -> NoiseProcess:
+    def process_for(self, batch_size: int) -> NoiseProcess:
+        """Return the process that serves a sampling call of ``batch_size`` observations now.
+
+        :param batch_size: number of observations of the call
+        :return: the training process inside the collection window, else the evaluation
+            process of that batch size (created on first use)
+        """
         if self.collecting and self.training is not None and batch_size == self.training.shape[0]:
             return self.training
         process = self._eval.get(batch_size)

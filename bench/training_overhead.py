@@ -1,0 +1,170 @@
+"""Benchmark of PPO training throughput (env steps per second) with each exploration noise.
+
+White, perlin, pink and gSDE through ``make_model``, plus SB3's plain ``MlpPolicy`` as the
+reference without perlin-rl, side by side in one process on MountainCarContinuous-v0 (1 action
+dim) and HalfCheetah-v5 (6 dims), 4 envs, the paper's base hyper-parameters (appendix C,
+table 1). Repeats are interleaved so load from other processes hits every variant alike.
+Run: ``.venv/bin/python bench/training_overhead.py [--repeats 7] [--rollouts 3]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import stable_baselines3
+import torch as th
+from stable_baselines3 import PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecNormalize
+
+from perlin_rl.sb3 import make_model
+
+ENVS = ("MountainCarContinuous-v0", "HalfCheetah-v5")
+N_ENVS = 4
+# Table 1: 2048 samples per rollout over 4 envs, batch 128, 10 epochs; gSDE 20 epochs, batch 2048.
+BASE = {
+    "n_steps": 2048 // N_ENVS,
+    "batch_size": 128,
+    "n_epochs": 10,
+    "learning_rate": 2.5e-4,
+    "gae_lambda": 0.95,
+    "gamma": 0.99,
+    "ent_coef": 0.0,
+    "clip_range": 0.2,
+    "max_grad_norm": 0.5,
+    "policy_kwargs": {
+        "net_arch": {"pi": [64, 64], "vf": [64, 64]},
+        "activation_fn": th.nn.Tanh,
+        "log_std_init": 0.0,
+    },
+}
+GSDE = {**BASE, "n_epochs": 20, "batch_size": 2048}
+
+
+def venv(env_id: str, seed: int) -> VecNormalize:
+    """Return the paper's training env: 4 copies, observations and rewards normalised."""
+    return VecNormalize(make_vec_env(env_id, n_envs=N_ENVS, seed=seed))
+
+
+def variants() -> dict[str, Callable[[VecNormalize, int], BaseAlgorithm]]:
+    """Return, per variant, a function building its PPO model on an env with a seed."""
+    return {
+        "sb3 MlpPolicy": lambda env, seed: PPO("MlpPolicy", env, seed=seed, **BASE),
+        "white": lambda env, seed: make_model("PPO", env, noise="white", seed=seed, **BASE),
+        "perlin": lambda env, seed: make_model(
+            "PPO", env, noise="perlin", noise_kwargs={"k_speed": 0.33}, seed=seed, **BASE
+        ),
+        "pink": lambda env, seed: make_model("PPO", env, noise="pink", seed=seed, **BASE),
+        "gsde": lambda env, seed: make_model(
+            "PPO", env, noise="gsde", noise_kwargs={"sde_sample_freq": 4}, seed=seed, **GSDE
+        ),
+    }
+
+
+@dataclass
+class Run:
+    """One timed run: env steps, wall and CPU seconds of the whole learn and of collection."""
+
+    steps: int
+    wall: float
+    cpu: float
+    collect_cpu: float
+
+
+def timed_run(
+    build: Callable[[VecNormalize, int], BaseAlgorithm], env_id: str, seed: int, rollouts: int
+) -> Run:
+    """Time ``learn`` over ``rollouts`` PPO iterations, then one more rollout collection alone.
+
+    CPU time of this process counts only our work, so it is far less disturbed by other
+    processes on the machine than wall time; collection alone is where the noise is drawn.
+    """
+    model = build(venv(env_id, seed), seed)
+    wall, cpu = time.perf_counter(), time.process_time()
+    model.learn(rollouts * BASE["n_steps"] * N_ENVS)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    _, callback = model._setup_learn(BASE["n_steps"] * N_ENVS, reset_num_timesteps=False)
+    callback.on_training_start(locals(), globals())
+    collect = time.process_time()
+    model.collect_rollouts(model.env, callback, model.rollout_buffer, BASE["n_steps"])
+    collect = time.process_time() - collect
+    model.get_env().close()
+    steps = rollouts * BASE["n_steps"] * N_ENVS
+    return Run(steps, wall, cpu, collect)
+
+
+def machine() -> str:
+    """Return one line naming the CPU, the cores and the library versions."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            names = [line.split(":", 1)[1].strip() for line in info if "model name" in line]
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    return (
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, torch {th.__version__}"
+        f" ({th.get_num_threads()} thread), SB3 {stable_baselines3.__version__}"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7, help="interleaved runs per variant")
+    parser.add_argument("--rollouts", type=int, default=3, help="PPO iterations per run")
+    args = parser.parse_args()
+    # SB3's advice for MLP policies on CPU; on a shared machine more threads only contend.
+    th.set_num_threads(1)
+    builds = variants()
+    load_before = os.getloadavg()
+    runs: dict[tuple[str, str], list[Run]] = {}
+    for env_id in ENVS:
+        timed_run(builds["white"], env_id, seed=0, rollouts=1)  # warm-up, not counted
+        names = list(builds)
+        for repeat in range(args.repeats):
+            # Rotate the order so no variant always runs first (or last) in a round.
+            shift = repeat % len(names)
+            for name in names[shift:] + names[:shift]:
+                run = timed_run(builds[name], env_id, seed=repeat, rollouts=args.rollouts)
+                runs.setdefault((env_id, name), []).append(run)
+    load_after = os.getloadavg()
+    print(f"Machine: {machine()}")
+    print(f"Load average (1, 5, 15 min) before: {load_before}, after: {load_after}")
+    print(
+        f"{args.repeats} interleaved runs per variant and env, each {args.rollouts} PPO "
+        f"iterations ({args.rollouts * BASE['n_steps'] * N_ENVS} env steps) plus one rollout "
+        "collected alone; best run of each\n"
+    )
+    print(
+        "| env | noise | steps/s, CPU time | vs white | steps/s, wall | vs white "
+        "| collection only, steps/s, CPU time | vs white |"
+    )
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    collected = BASE["n_steps"] * N_ENVS
+    for env_id in ENVS:
+        # Other processes only ever slow a run down, so each variant's fastest run is the
+        # least disturbed estimate of its own cost.
+        rates = {
+            name: (
+                max(r.steps / r.cpu for r in runs[(env_id, name)]),
+                max(r.steps / r.wall for r in runs[(env_id, name)]),
+                max(collected / r.collect_cpu for r in runs[(env_id, name)]),
+            )
+            for name in builds
+        }
+        white = rates["white"]
+        for name, rate in rates.items():
+            cells = [env_id, name]
+            for value, reference in zip(rate, white, strict=True):
+                cells += [f"{value:.0f}", f"{value / reference:.3f}"]
+            print("| " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()

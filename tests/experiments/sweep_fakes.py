@@ -1,0 +1,45 @@
+"""Run functions for sweep tests: real seams of `run_sweep(run_fn=...)`, no training.
+
+Module-level so that spawned workers import them by name; records follow the config only.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.store import EvalRecord
+
+EVALS = (0, 50, 100)
+
+
+def expected_records(config: RunConfig) -> list[EvalRecord]:
+    base = float(config.seed + 10 * len(config.noise.name))
+    records = [
+        EvalRecord(t, "eval", base + t, 0.5, base, None, 0.1 * config.seed, 2) for t in EVALS
+    ]
+    records.append(EvalRecord(100, "train", base, 1.0, None, None, 0.2, 3))
+    return records
+
+
+def fake_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
+    return expected_records(config)
+
+
+def failing_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
+    if config.seed == 1 and config.noise.name == "white":
+        raise RuntimeError("diverged on purpose")
+    return expected_records(config)
+
+
+def dying_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
+    if config.seed == 0 and config.noise.name == "perlin":
+        os._exit(9)
+    return expected_records(config)
+
+
+def slow_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
+    time.sleep(float(os.environ.get("FAKE_RUN_SECONDS", "0.5")))
+    return expected_records(config)

@@ -1,0 +1,113 @@
+import pytest
+
+from perlin_rl.experiments.config import (
+    RunConfig,
+    SweepConfig,
+    build_sweep_config,
+    config_hash,
+    parse_assignments,
+    validate,
+)
+
+GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
+
+
+def test_assignments_nest_and_parse_yaml_values():
+    parsed = parse_assignments(
+        ["eval_every=500", "algo_kwargs.n_steps=64", "algo_kwargs.policy_kwargs.net_arch=[32, 32]"]
+    )
+    assert parsed == {
+        "eval_every": 500,
+        "algo_kwargs": {"n_steps": 64, "policy_kwargs": {"net_arch": [32, 32]}},
+    }
+    with pytest.raises(ValueError, match="--set expects key=value, got 'eval_every'"):
+        parse_assignments(["eval_every"])
+
+
+def test_file_then_flags_then_set(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("suites: [mountaincar]\nnoises: [perlin]\nseeds: 5\ntimesteps: 100\n")
+    config = build_sweep_config(path, {"seeds": 3, "timesteps": None}, ["timesteps=7"])
+    assert config.seeds == [0, 1, 2]
+    assert config.timesteps == 7
+    assert config.all_envs() == ["mountaincar/MountainCarContinuous-v0"]
+
+
+def test_the_grid_is_env_then_noise_then_seed():
+    config = validate(SweepConfig, {**GRID, "seeds": [3, 5]})
+    ids = [run.run_id for run in config.runs()]
+    assert ids == [
+        "MountainCarContinuous-v0:perlin:3",
+        "MountainCarContinuous-v0:perlin:5",
+        "MountainCarContinuous-v0:white:3",
+        "MountainCarContinuous-v0:white:5",
+    ]
+
+
+def test_noise_arms_of_one_kind_with_parameters():
+    noises = ["white", {"name": "perlin-slow", "kind": "perlin", "noise_kwargs": {"k_speed": 0.05}}]
+    config = validate(SweepConfig, {**GRID, "noises": noises})
+    run = config.runs()[-1]
+    assert run.noise.name == "perlin-slow"
+    assert run.resolved_noise_kwargs() == {"k_speed": 0.05}
+
+
+def test_resolved_config_holds_the_preset_and_overrides():
+    run = validate(
+        RunConfig,
+        {
+            "env": "MountainCarContinuous-v0",
+            "noise": "perlin",
+            "seed": 0,
+            "algo_kwargs": {"batch_size": 64, "policy_kwargs": {"net_arch": [8]}},
+        },
+    )
+    resolved = run.resolved()
+    assert resolved["suite"] == "mountaincar"
+    assert resolved["ppo"]["n_steps"] == 512  # table 1: 2048 samples over 4 envs
+    assert resolved["ppo"]["batch_size"] == 64
+    assert resolved["ppo"]["policy_kwargs"]["net_arch"] == [8]
+    assert resolved["ppo"]["policy_kwargs"]["activation_fn"] == "torch.nn.modules.activation.Tanh"
+    assert resolved["noise_kwargs"] == {"k_speed": 0.33}
+
+
+def test_the_hash_is_stable_and_sensitive():
+    assert config_hash({"a": 1, "b": [1, 2]}) == config_hash({"b": [1, 2], "a": 1})
+    assert config_hash({"a": 1}) != config_hash({"a": 2})
+    one = validate(SweepConfig, GRID).model_dump(mode="json")
+    two = validate(SweepConfig, dict(reversed(GRID.items()))).model_dump(mode="json")
+    assert config_hash(one) == config_hash(two)
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"eval_evry": 5}, "unknown config key 'eval_evry'; choose one of: timesteps, n_envs"),
+        ({"n_steps": 5}, "PPO arguments go under algo_kwargs, e.g. algo_kwargs.n_steps"),
+        ({"noises": ["perlinn"]}, "unknown noise 'perlinn'; choose one of: white, perlin"),
+        ({"suites": ["dmcc"]}, "unknown suite 'dmcc'; choose one of: mountaincar"),
+        ({"envs": ["Nope-v0"]}, "unknown env 'Nope-v0'; use a gymnasium id or one of"),
+        ({"seeds": 0}, "the number of seeds must be > 0, got 0"),
+        ({"seeds": [1, -1]}, "seeds must be distinct and >= 0"),
+        ({"timesteps": 0}, "bad value 0 for config key 'timesteps'"),
+        ({"n_envs": -1}, "bad value -1 for config key 'n_envs'"),
+        ({"algo_kwargs": {"n_step": 5}}, "unknown PPO argument 'n_step'; choose one of:"),
+        ({"algo_kwargs": {"policy_kwargs": {"netarch": []}}}, "unknown policy argument"),
+        ({"noises": [{"kind": "perlin", "noise_kwargs": {"speed": 1}}]}, "speed"),
+        ({"noises": [{"kind": "gsde", "noise_kwargs": {"k_speed": 1}}]}, "sde_sample_freq"),
+        ({"noises": ["white", "white"]}, "noise names must be distinct"),
+    ],
+)
+def test_bad_values_name_the_key_and_the_choices(changes, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")) as caught:
+        validate(SweepConfig, {**GRID, **changes})
+    assert "\n" not in str(caught.value)
+
+
+def test_a_bad_yaml_file_is_one_line_error(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("noises: [perlin\n")
+    with pytest.raises(ValueError, match="is not valid YAML"):
+        build_sweep_config(path)
+    with pytest.raises(ValueError, match="cannot read config"):
+        build_sweep_config(tmp_path / "missing.yaml")

@@ -1,0 +1,144 @@
+import json
+import re
+
+import numpy as np
+import pytest
+
+from perlin_rl.experiments.report import write_report
+from perlin_rl.experiments.store import EvalRecord, ResultsStore
+from perlin_rl.metrics.statistics import iqm
+
+ENVS = {"mountaincar/MountainCarContinuous-v0": "mountaincar", "dmc/a": "dmc", "dmc/b": "dmc"}
+NOISES = ("perlin", "white", "pink")
+
+
+def final_return(env: str, noise: str, seed: int) -> float:
+    return 10.0 * (NOISES.index(noise) + 1) + seed + len(env)
+
+
+def fill(store: ResultsStore) -> None:
+    store.set_meta(
+        {"sweep_json": json.dumps({"seeds": [0, 1, 2]}), "versions": '{"rliable": "1.2.0"}'}
+    )
+    rows = []
+    for env, suite in ENVS.items():
+        for noise in NOISES:
+            # dmc/b has one seed of pink only: too few for an interval.
+            seeds = [0] if (env == "dmc/b" and noise == "pink") else [0, 1, 2]
+            rows += [
+                {
+                    "run_id": f"{env}:{noise}:{s}",
+                    "env": env,
+                    "suite": suite,
+                    "noise": noise,
+                    "seed": s,
+                    "config_json": "{}",
+                    "config_hash": "h",
+                }
+                for s in seeds
+            ]
+    rows.append(
+        {
+            "run_id": "dmc/a:white:9",
+            "env": "dmc/a",
+            "suite": "dmc",
+            "noise": "white",
+            "seed": 9,
+            "config_json": "{}",
+            "config_hash": "h",
+        }
+    )
+    store.add_runs(rows)
+    for row in rows[:-1]:
+        final = final_return(row["env"], row["noise"], row["seed"])
+        records = [
+            EvalRecord(t, "eval", final * t / 100, 1.0, final / 2, t / 100, None, 3)
+            for t in (0, 50, 100)
+        ] + [EvalRecord(t, "train", 1.0, 0.1, None, None, 0.5 + row["seed"], 2) for t in (50, 100)]
+        store.start(row["run_id"])
+        store.complete(row["run_id"], records, 2.0)
+    store.start("dmc/a:white:9")
+    store.fail("dmc/a:white:9", "Traceback (most recent call last):\nRuntimeError: nan loss", 1.0)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    with ResultsStore.in_dir(out) as store:
+        fill(store)
+    return write_report(out, reps=200)
+
+
+def test_the_report_has_every_table_and_figure(report):
+    text = report.read_text()
+    for heading in (
+        "### mountaincar",
+        "### dmc",
+        "## Normalised to the best noise",
+        "## Failed runs",
+        "## Configuration",
+        "## Package versions",
+    ):
+        assert heading in text
+    for env in ENVS:
+        for noise in NOISES:
+            assert re.search(rf"\| {re.escape(env)} \| {noise} \| [13] \|", text)
+    images = re.findall(r"!\[[^]]*\]\((figures/[^)]+\.png)\)", text)
+    assert sorted(images) == sorted(
+        f"figures/{name}.png"
+        for name in (
+            "curves_mountaincar_1",
+            "msj_mountaincar_1",
+            "curves_dmc_1",
+            "msj_dmc_1",
+            "normalized_suites",
+            "normalized_overall",
+        )
+    )
+    for image in images:
+        assert (report.parent / image).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "RuntimeError: nan loss" in text
+    assert '"seeds": [' in text and "| rliable | 1.2.0 |" in text
+    assert "CI n/a, 1 run" in text  # dmc/b pink has a single seed
+
+
+def test_the_numbers_are_iqms_of_the_final_evaluations(report):
+    text = report.read_text()
+    env = "dmc/a"
+    finals = [final_return(env, "white", s) for s in (0, 1, 2)]
+    row = next(line for line in text.splitlines() if line.startswith(f"| {env} | white |"))
+    assert f"| {iqm(np.array(finals)):.4g} [" in row
+    assert "| 1 [1, 1] |" in row  # success rate 1.0 at the last evaluation of every run
+    # Normalised: pink is best everywhere, perlin scores final(perlin)/final(pink) per env.
+    suites_row = next(line for line in text.splitlines() if line.startswith("| dmc | 2 |"))
+    assert suites_row.endswith("| 1.000 ± 0.000 |")
+
+
+def test_the_report_is_reproducible(report):
+    first = report.read_text().split("\n", 3)[3]  # below the line with the generation time
+    second = write_report(report.parent, reps=200).read_text().split("\n", 3)[3]
+    assert first == second
+
+
+def test_an_empty_store_reports_that_nothing_is_complete(tmp_path):
+    with ResultsStore.in_dir(tmp_path) as store:
+        store.add_runs(
+            [
+                {
+                    "run_id": "x",
+                    "env": "E",
+                    "suite": "base",
+                    "noise": "white",
+                    "seed": 0,
+                    "config_json": "{}",
+                    "config_hash": "h",
+                }
+            ]
+        )
+    text = write_report(tmp_path).read_text()
+    assert "No run is complete yet" in text and "1 pending" in text
+
+
+def test_a_dir_without_store_is_an_error(tmp_path):
+    with pytest.raises(ValueError, match="no results store"):
+        write_report(tmp_path)

@@ -1,0 +1,173 @@
+import fcntl
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from dataclasses import astuple
+from pathlib import Path
+
+import pytest
+import sweep_fakes
+from _sweep_driver import CONFIG as DRIVER_CONFIG
+
+from perlin_rl.experiments.config import SweepConfig, validate
+from perlin_rl.experiments.store import EvalRecord, ResultsStore
+from perlin_rl.experiments.sweep import plan, run_sweep
+
+GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
+HERE = Path(__file__).parent
+
+
+def sweep_config(**changes) -> SweepConfig:
+    return validate(SweepConfig, {**GRID, **changes})
+
+
+def stored_records(out: Path) -> dict[str, list[tuple]]:
+    with ResultsStore.in_dir(out) as store:
+        by_run: dict[str, list[tuple]] = {}
+        for row in store.records():
+            record = EvalRecord(**{k: v for k, v in row.items() if k != "run_id"})
+            by_run.setdefault(row["run_id"], []).append(astuple(record))
+    return by_run
+
+
+def expected(config: SweepConfig) -> dict[str, list[tuple]]:
+    return {
+        run.run_id: sorted(astuple(r) for r in sweep_fakes.expected_records(run))
+        for run in config.runs()
+    }
+
+
+def as_sorted(records: dict[str, list[tuple]]) -> dict[str, list[tuple]]:
+    return {run_id: sorted(rows) for run_id, rows in records.items()}
+
+
+def test_local_sweep_completes_and_a_rerun_adds_nothing(tmp_path):
+    config = sweep_config()
+    summary = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.fake_run)
+    assert (summary.total, summary.complete, summary.failed, summary.pending) == (4, 4, 0, 0)
+    assert as_sorted(stored_records(tmp_path)) == expected(config)
+    again = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.failing_run)
+    assert (again.complete, again.failed) == (4, 0)  # nothing reran: failing_run never ran
+    assert as_sorted(stored_records(tmp_path)) == expected(config)
+    with ResultsStore.in_dir(tmp_path) as store:
+        runs = store.runs()
+        assert all(r["wall_time"] is not None and r["finished"] for r in runs)
+        assert store._db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+
+
+def test_a_failing_run_is_recorded_and_the_others_complete(tmp_path):
+    config = sweep_config()
+    summary = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.failing_run)
+    bad = "MountainCarContinuous-v0:white:1"
+    assert (summary.complete, summary.failed) == (3, 1)
+    assert summary.failures == {bad: "RuntimeError: diverged on purpose"}
+    with ResultsStore.in_dir(tmp_path) as store:
+        (failed,) = store.runs("failed")
+        assert failed["run_id"] == bad and "diverged on purpose" in failed["error"]
+        assert store.records(bad) == []
+    kept = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.fake_run)
+    assert (kept.complete, kept.failed) == (3, 1)
+    retried = run_sweep(config, tmp_path, workers=2, retry_failed=True, run_fn=sweep_fakes.fake_run)
+    assert (retried.complete, retried.failed) == (4, 0)
+    assert as_sorted(stored_records(tmp_path)) == expected(config)
+
+
+def test_a_worker_that_dies_fails_only_its_run(tmp_path):
+    summary = run_sweep(sweep_config(), tmp_path, workers=2, run_fn=sweep_fakes.dying_run)
+    assert (summary.complete, summary.failed) == (3, 1)
+    assert summary.failures == {
+        "MountainCarContinuous-v0:perlin:0": "worker process died with exit code 9"
+    }
+
+
+def test_a_store_of_another_config_is_refused(tmp_path):
+    run_sweep(sweep_config(), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
+    with pytest.raises(ValueError, match="another sweep config"):
+        run_sweep(sweep_config(seeds=3), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
+    assert len(stored_records(tmp_path)) == 4
+
+
+def test_a_second_driver_on_the_same_dir_is_refused(tmp_path):
+    with open(tmp_path / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(ValueError, match="another sweep is writing"):
+            run_sweep(sweep_config(), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"workers": 0}, "workers must be > 0"),
+        ({"backend": "slurm"}, "unknown backend 'slurm'; choose one of: local, ray"),
+        ({"ray_address": "127.0.0.1:1"}, "needs the ray backend"),
+    ],
+)
+def test_bad_backend_arguments_touch_nothing(tmp_path, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        run_sweep(sweep_config(), tmp_path / "out", run_fn=sweep_fakes.fake_run, **kwargs)
+    assert not (tmp_path / "out").exists()
+
+
+def test_plan_returns_interrupted_runs_and_failed_ones_on_request(tmp_path):
+    config = sweep_config()
+    with ResultsStore.in_dir(tmp_path) as store:
+        first = plan(store, config)
+        assert [r.run_id for r in first] == [r.run_id for r in config.runs()]
+        a, b, c, _ = (r.run_id for r in first)
+        store.start(a)
+        store.start(b)
+        store.complete(b, sweep_fakes.expected_records(first[1]), 1.0)
+        store.start(c)
+        store.fail(c, "boom", 1.0)
+        assert [r.run_id for r in plan(store, config)] == [a, first[3].run_id]
+        assert c in [r.run_id for r in plan(store, config, retry_failed=True)]
+
+
+def _start_driver(out: Path, seconds: float) -> subprocess.Popen:
+    env = {**os.environ, "FAKE_RUN_SECONDS": str(seconds), "PYTHONPATH": str(HERE)}
+    return subprocess.Popen(
+        [sys.executable, str(HERE / "_sweep_driver.py"), str(out)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def _wait_for_complete(out: Path, count: int, timeout: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with ResultsStore.in_dir(out, readonly=True) as store:
+                if store.counts()["complete"] >= count:
+                    return
+        except (ValueError, sqlite3.OperationalError):
+            pass  # the driver has not created the store or its tables yet
+        time.sleep(0.1)
+    raise AssertionError(f"fewer than {count} runs complete after {timeout} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kill", [signal.SIGTERM, signal.SIGKILL])
+def test_a_killed_sweep_resumes_with_nothing_lost_or_duplicated(tmp_path, kill):
+    driver = _start_driver(tmp_path, seconds=1.0)
+    try:
+        _wait_for_complete(tmp_path, 2)
+        driver.send_signal(kill)
+        driver.wait(timeout=30)
+    finally:
+        driver.kill()
+    with ResultsStore.in_dir(tmp_path) as store:
+        counts = store.counts()
+        done = {r["run_id"] for r in store.runs("complete")}
+    assert 2 <= counts["complete"] < 8
+    if kill == signal.SIGTERM:
+        assert counts["running"] == 0  # a clean stop puts interrupted runs back to pending
+    # Every complete run has exactly its records; unfinished runs have none.
+    assert set(stored_records(tmp_path)) == done
+    config = validate(SweepConfig, DRIVER_CONFIG)
+    summary = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.fake_run)
+    assert (summary.complete, summary.failed, summary.pending) == (8, 0, 0)
+    assert as_sorted(stored_records(tmp_path)) == expected(config)

@@ -1,0 +1,84 @@
+"""Colored noise: unit variance, correlation rising with beta, sequences renewed on reset."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from perlin_rl.noise import make_noise
+from perlin_rl.noise.colored import colorednoise_variance
+
+
+def run(proc, n):
+    return np.stack([proc.sample().copy() for _ in range(n)])
+
+
+def lag1(x):
+    return np.corrcoef(x[1:].ravel(), x[:-1].ravel())[0, 1]
+
+
+@pytest.mark.parametrize(
+    ("kind", "params"),
+    [
+        ("pink", {}),
+        ("halfbeta", {}),
+        ("colored", {"beta": 2.0}),
+        ("colored", {"beta": 0.0}),
+    ],
+)
+def test_pooled_mean_zero_second_moment_one(kind, params):
+    # 128 sequences of 1000 steps. Over 2000 sequences of the worst case (beta 2) a
+    # sequence's mean had sd 0.49 and its mean square sd 0.6, so the pooled values have sd
+    # <= 0.49 / sqrt(128) = 0.043 and 0.053: bounds 0.22 and 0.27 are 5 sd.
+    x = run(make_noise(kind, (64, 2), seed=0, **params), 1000).astype(np.float64)
+    assert abs(x.mean()) < 0.22
+    assert abs(np.mean(x**2) - 1) < 0.27
+
+
+def test_correlation_rises_with_beta():
+    rho = [
+        lag1(run(make_noise("colored", (16, 2), seed=1, beta=b), 500)) for b in (0.0, 0.5, 1.0, 2.0)
+    ]
+    assert all(a < b for a, b in itertools.pairwise(rho))
+    assert abs(rho[0]) < 0.03
+    assert rho[-1] > 0.9
+
+
+def test_expected_mean_square_is_one():
+    # 4000 pink sequences: the mean square of a sequence has sd 0.2, so the pooled mean
+    # square has sd 0.2 / sqrt(4000) = 0.0032 (uncorrected it would be 1.074).
+    x = run(make_noise("pink", (2000, 2), seed=3, seq_len=200), 200).astype(np.float64)
+    assert abs(np.mean(x**2) - 1) < 0.016
+    assert colorednoise_variance(1.0, 1000) == pytest.approx(1.0737, abs=1e-4)
+    assert colorednoise_variance(0.0, 2) == pytest.approx(4.0)
+
+
+def test_pink_and_halfbeta_are_colored_with_fixed_beta():
+    for kind, beta in (("pink", 1.0), ("halfbeta", 0.5)):
+        fixed = run(make_noise(kind, (2, 3), seed=4, seq_len=50), 120)
+        general = run(make_noise("colored", (2, 3), seed=4, beta=beta, seq_len=50), 120)
+        assert np.array_equal(fixed, general)
+
+
+def test_new_sequence_after_seq_len_steps_and_on_reset():
+    proc = make_noise("pink", (3, 2), seed=2, seq_len=8)
+    x = run(proc, 24)
+    assert not np.any(x[:8] == x[8:16])
+    proc.reset([1])
+    assert np.array_equal(proc.state_dict()["steps"], [8, 0, 8])
+    before = proc.state_dict()["sequences"]
+    y = run(proc, 3)
+    after = proc.state_dict()["sequences"]
+    # Env 1 plays the sequence drawn at its reset; envs 0 and 2 renewed theirs at step 8.
+    assert np.array_equal(y[:, 1], before[:3, 1])
+    assert np.array_equal(y[:, [0, 2]], after[:3][:, [0, 2]])
+    assert np.array_equal(proc.state_dict()["steps"], [3, 3, 3])
+
+
+def test_bad_parameters():
+    for bad in (-0.5, np.inf, "pink", None):
+        with pytest.raises(ValueError, match="beta must be a finite number >= 0"):
+            make_noise("colored", 3, beta=bad)
+    for kind in ("pink", "halfbeta", "colored"):
+        with pytest.raises(ValueError, match="seq_len must be an integer >= 2"):
+            make_noise(kind, 3, seq_len=1)

@@ -1,0 +1,111 @@
+"""The Perlin process: N(0, 1) marginals, smoothness knob, independent streams, resets."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from perlin_rl.noise import make_noise, perlin
+from perlin_rl.noise.lines import line_points
+from perlin_rl.noise.normalize import get_normalizer
+
+
+def run(proc, n):
+    return np.stack([proc.sample().copy() for _ in range(n)])
+
+
+def lag1(x):
+    return np.corrcoef(x[1:].ravel(), x[:-1].ravel())[0, 1]
+
+
+def test_values_are_normalised_perlin_on_the_lines():
+    proc = make_noise("perlin", (3, 4), seed=0, k_speed=0.2)
+    seeds = proc.state_dict()["episode_seeds"][:, 0]
+    values = run(proc, 100)
+    c1 = get_normalizer("poly", math.pi - 3).coefficients[0]
+    for env in range(3):
+        expected = c1 * perlin(line_points(np.arange(100), 0.2, math.pi - 3, 4), int(seeds[env]))
+        # float32 results of magnitude < 4: rounding below 1e-5 relative.
+        assert np.max(np.abs(values[:, env] - expected)) < 1e-4
+
+
+def test_pooled_mean_zero_std_one():
+    # 64 streams x 2000 steps; Perlin values are independent beyond two lattice cells (6 steps
+    # at k_speed 0.33), so n_eff >= 128000 / 7 = 18000: sd of the mean <= 0.0075, of the std
+    # <= sqrt(2 / 18000) / 2 = 0.0053. Tolerances 0.04 and 0.03 are > 5 sd.
+    x = run(make_noise("perlin", (16, 4), seed=0), 2000)
+    assert abs(x.mean()) < 0.04
+    assert abs(x.std() - 1) < 0.03
+
+
+def test_quantile_marginal_is_standard_normal():
+    # 384000 samples, n_eff >= 55000 by the argument above: the KS statistic's sampling sd
+    # is about 0.9 / sqrt(55000) = 0.004, so the issue's bound 0.01 holds with margin.
+    x = run(make_noise("perlin", (32, 4), seed=0, normalize="quantile"), 3000)
+    assert stats.kstest(x.ravel().astype(np.float64), "norm").statistic < 0.01
+
+
+def test_lag1_autocorrelation_rises_as_k_speed_falls():
+    speeds = [0.7, 0.33, 0.1, 0.03]
+    rho = [lag1(run(make_noise("perlin", (16, 4), seed=1, k_speed=k), 600)) for k in speeds]
+    assert all(a < b for a, b in itertools.pairwise(rho))
+    assert rho[-1] > 0.95
+
+
+def test_env_streams_and_dimensions_are_uncorrelated():
+    # 32 streams (8 envs x 4 dims) of 4000 steps. A pair's correlation has sd
+    # sqrt(sum_k rho(k)^2 / T) <= sqrt(13 / 4000) = 0.057 (rho vanishes beyond lag 6), so each
+    # |r| < 0.3 (5 sd); the mean of the 496 pairs has sd <= 0.057 / sqrt(496) = 0.0026.
+    x = run(make_noise("perlin", (8, 4), seed=2), 4000).reshape(4000, 32)
+    corr = np.corrcoef(x.T)[np.triu_indices(32, 1)]
+    assert np.max(np.abs(corr)) < 0.3
+    assert abs(corr.mean()) < 0.013
+
+
+def test_reset_restarts_only_the_envs_named_and_keeps_the_others_identical():
+    proc, twin = make_noise("perlin", (4, 3), seed=3), make_noise("perlin", (4, 3), seed=3)
+    run(proc, 50)
+    run(twin, 50)
+    proc.reset([0, 2])
+    state = proc.state_dict()
+    assert np.array_equal(state["steps"], [0, 50, 0, 50])
+    after, expected = run(proc, 5000), run(twin, 5000)
+    assert np.array_equal(after[:, [1, 3]], expected[:, [1, 3]])
+    assert not np.allclose(after[:, [0, 2]], expected[:, [0, 2]])
+    # A restarted env plays the stream of its new seed from t = 0.
+    fresh = make_noise("perlin", (4, 3), seed=99)
+    fresh.load_state_dict(
+        {
+            **fresh.state_dict(),
+            "episode_seeds": state["episode_seeds"],
+            "steps": np.zeros(4, dtype=np.int64),
+        }
+    )
+    assert np.array_equal(run(fresh, 5000)[:, 0], after[:, 0])
+
+
+def test_samples_handed_out_stay_valid():
+    proc = make_noise("perlin", (1, 1), seed=4)
+    first = proc.sample()
+    value = first.copy()
+    for _ in range(10_000):
+        proc.sample()
+    proc.reset()
+    assert np.array_equal(first, value)
+
+
+def test_bad_parameters():
+    for bad in (0, -0.1, math.inf, math.nan, "fast", None):
+        with pytest.raises(ValueError, match="k_speed must be"):
+            make_noise("perlin", 3, k_speed=bad)
+    for bad in (1, 2.0):
+        with pytest.raises(ValueError, match="k_speed must not be an integer"):
+            make_noise("perlin", 3, k_speed=bad)
+    with pytest.raises(ValueError, match="k_offset must not be an integer"):
+        make_noise("perlin", 3, k_offset=2)
+    with pytest.raises(
+        ValueError, match="unknown normalize 'gauss'; choose one of: poly, quantile"
+    ):
+        make_noise("perlin", 3, normalize="gauss")

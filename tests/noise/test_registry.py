@@ -1,0 +1,42 @@
+"""make_noise and NOISE_KINDS: the names, the parameter check and its error messages."""
+
+import pytest
+
+from perlin_rl.noise import NOISE_KINDS, make_noise
+from perlin_rl.noise.registry import noise_params
+
+
+def test_noise_kinds():
+    assert set(NOISE_KINDS) == {
+        "white",
+        "perlin",
+        "harmonic_perlin",
+        "dirty_perlin",
+        "pink",
+        "halfbeta",
+        "colored",
+        "ou",
+    }
+
+
+def test_noise_params():
+    assert noise_params("white") == ()
+    assert noise_params("perlin") == ("k_speed", "k_offset", "normalize")
+    assert noise_params("pink") == ("seq_len",)
+    assert noise_params("colored") == ("beta", "seq_len")
+    for kind in NOISE_KINDS:
+        assert set(make_noise(kind, 2, seed=0).params) == set(noise_params(kind))
+
+
+def test_unknown_kind_lists_the_kinds():
+    with pytest.raises(ValueError, match="unknown noise 'perlinn'; choose one of: white, perlin"):
+        make_noise("perlinn", 3)
+
+
+def test_unknown_parameter_is_named_with_the_accepted_ones():
+    with pytest.raises(ValueError, match="noise 'pink' does not take 'beta'; it accepts: seq_len"):
+        make_noise("pink", 3, beta=2.0)
+    with pytest.raises(ValueError, match="noise 'white' does not take 'k_speed'; it accepts: none"):
+        make_noise("white", 3, k_speed=0.1)
+    with pytest.raises(ValueError, match=r"'octave'.*accepts: octaves, k_speed"):
+        make_noise("harmonic_perlin", 3, octave=2)

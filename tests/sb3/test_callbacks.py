@@ -1,0 +1,98 @@
+import numpy as np
+import pytest
+from stable_baselines3 import PPO, TD3
+
+from perlin_rl.noise import make_noise
+from perlin_rl.sb3 import MSJ_KEY, STD_KEY, ProcessActionNoise, exploration_std, make_model
+
+from .helpers import pendulum_vec
+
+
+def _rollout_msj(actions: np.ndarray, episode_starts: np.ndarray) -> float:
+    """Per-env MSJ of one rollout without jerks across episode starts, averaged over envs."""
+    squared = np.mean(np.diff(actions, axis=0) ** 2, axis=2)  # (n_steps - 1, n_envs)
+    valid = ~episode_starts[1:].astype(bool)
+    return float(np.mean(np.sum(squared * valid, axis=0) / np.sum(valid, axis=0)))
+
+
+def test_ppo_logs_the_msj_of_the_last_rollout_and_the_policy_std(capture):
+    logger, writer = capture
+    model = make_model(
+        "PPO",
+        pendulum_vec([10, 13]),
+        noise="perlin",
+        noise_kwargs={"k_speed": 0.3},
+        seed=0,
+        n_steps=32,
+        batch_size=64,
+        n_epochs=1,
+        policy_kwargs={"log_std_init": -0.5},
+    )
+    model.set_logger(logger)
+    model.learn(64)
+    # train() flattened the actions env-major, (n_envs * n_steps, dim); episode_starts it keeps.
+    actions = model.rollout_buffer.actions.reshape(2, 32, 1).transpose(1, 0, 2)
+    starts = model.rollout_buffer.episode_starts
+    executed = np.clip(actions, model.action_space.low, model.action_space.high)
+    assert writer.values(MSJ_KEY) == [pytest.approx(_rollout_msj(executed, starts))]
+    assert writer.values(STD_KEY) == [pytest.approx(np.exp(-0.5), rel=1e-6)]
+
+
+def test_smooth_perlin_has_far_lower_msj_than_white_at_the_same_std(capture):
+    logger, writer = capture
+    msj = {}
+    for noise, kwargs in (("white", None), ("perlin", {"k_speed": 0.02})):
+        model = make_model(
+            "PPO",
+            pendulum_vec([200, 200]),
+            noise=noise,
+            noise_kwargs=kwargs,
+            seed=0,
+            n_steps=256,
+            batch_size=512,
+            n_epochs=1,
+        )
+        model.set_logger(logger)
+        model.learn(512)
+        msj[noise] = writer.values(MSJ_KEY)[-1]
+    # White eps of unit std: each jerk^2 is (e_t - e_{t-1})^2 with mean 2 and sd 2*sqrt(2); the
+    # mean of 2 x 255 such (lag-1 correlated) values has a standard error below 0.2, so white is
+    # in (1.2, 2.6) even with the clipping at +-2. Perlin at k_speed 0.02 moves eps by about
+    # 0.02 * |slope| < 0.1 per step, so its MSJ is below 0.01: a ratio far beyond 0.05.
+    assert 1.2 < msj["white"] < 2.6
+    assert msj["perlin"] < 0.05 * msj["white"]
+
+
+def test_td3_logs_sigma_as_the_std(capture):
+    logger, writer = capture
+    noise = ProcessActionNoise(make_noise("perlin", (2, 1), seed=0), sigma=0.3)
+    model = TD3("MlpPolicy", pendulum_vec([5, 5]), action_noise=noise, learning_starts=1000)
+    model.set_logger(logger)
+    model.learn(2 * 10, log_interval=1)
+    assert writer.values(STD_KEY) and np.allclose(writer.values(STD_KEY), 0.3)
+    assert writer.values(MSJ_KEY) and all(v > 0 for v in writer.values(MSJ_KEY))
+
+
+def test_gsde_from_make_model_logs_smoothness(capture):
+    logger, writer = capture
+    model = make_model(
+        "PPO",
+        pendulum_vec([9, 9]),
+        noise="gsde",
+        noise_kwargs={"sde_sample_freq": 4},
+        seed=0,
+        n_steps=16,
+        batch_size=32,
+        n_epochs=1,
+    )
+    model.set_logger(logger)
+    model.learn(32)
+    assert model.use_sde and model.sde_sample_freq == 4
+    assert len(writer.values(MSJ_KEY)) == 1 and len(writer.values(STD_KEY)) == 1
+
+
+def test_exploration_std_needs_an_observation():
+    model = PPO("MlpPolicy", pendulum_vec([5]), policy_kwargs={"log_std_init": -1.0})
+    assert exploration_std(model) is None
+    model._last_obs = model.env.reset()
+    assert exploration_std(model) == pytest.approx(np.exp(-1.0), rel=1e-6)
