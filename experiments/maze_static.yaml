@@ -1,9 +1,9 @@
 # Issue 6, the custom MazeStatic (paper fig. 7): PPO with the base preset, all five noises,
-# 5 seeds, 100k steps per run (a reduced budget; see docs/results.md).
+# 5 seeds, 300k steps per run (a reduced budget; see docs/results.md).
 #   perlin-rl sweep --config experiments/maze_static.yaml --out runs/maze_static
 envs: [mazes/MazeStatic-v0]
 noises: [perlin, white, gsde, pink, halfbeta]
 seeds: 5
-timesteps: 100000
-eval_every: 20000
+timesteps: 300000
+eval_every: 25000
 eval_episodes: 5

@@ -70,17 +70,24 @@ def rollout(noise: DemoNoise, shape: tuple[int, ...], n_steps: int, seed: int) -
 
 
 def noise_statistics(x: np.ndarray) -> dict[str, float]:
-    """Return the pooled mean, std, mean per-rollout std, lag-1 autocorrelation and MSJ.
+    """Return the pooled moments, the drift of each rollout's moments, lag-1 autocorr and MSJ.
+
+    The drift (section 3.3, figure 5) is how far one finite rollout's empirical mean and std
+    stray from the policy's N(0, 1): the spread over rollouts of the per-rollout mean, and the
+    mean absolute deviation of the per-rollout std from 1.
 
     :param x: array (T, ...) of rollouts, time on axis 0
     :return: the statistics by name
     """
     flat = x.reshape(x.shape[0], -1)
     lag1 = np.corrcoef(flat[1:].ravel(), flat[:-1].ravel())[0, 1]
+    rollout_std = flat.std(axis=0)
     return {
         "mean": float(flat.mean()),
         "std": float(flat.std()),
-        "rollout_std": float(flat.std(axis=0).mean()),
+        "rollout_std": float(rollout_std.mean()),
+        "rollout_mean_spread": float(flat.mean(axis=0).std()),
+        "rollout_std_drift": float(np.abs(rollout_std - 1.0).mean()),
         "lag1_autocorr": float(lag1),
         "msj": mean_squared_jerk(flat),
     }
@@ -161,13 +168,15 @@ def write_noise_table(md_path: Path, csv_path: Path, seed: int) -> list[dict[str
     n_rollouts = int(np.prod(STATS_SHAPE))
     lines = [
         f"Empirical statistics of each noise over {n_rollouts} rollouts of {HISTOGRAM_STEPS} "
-        f"steps (seed {seed}); rollout std is the mean std within one rollout.",
+        f"steps (seed {seed}). Rollout std: the mean std within one rollout; mean spread: the "
+        "std over rollouts of a rollout's mean; std drift: the mean |rollout std - 1|.",
         "",
-        "| noise | mean | std | rollout std | lag-1 autocorr | MSJ |",
-        "| --- | ---: | ---: | ---: | ---: | ---: |",
+        "| noise | mean | std | rollout std | mean spread | std drift | lag-1 autocorr | MSJ |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     lines += [
         f"| {r['noise']} | {r['mean']:+.3f} | {r['std']:.3f} | {r['rollout_std']:.3f} "
+        f"| {r['rollout_mean_spread']:.3f} | {r['rollout_std_drift']:.3f} "
         f"| {r['lag1_autocorr']:.3f} | {r['msj']:.3f} |"
         for r in rows
     ]
