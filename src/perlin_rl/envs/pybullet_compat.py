@@ -36,6 +36,9 @@ def bullet_specs() -> dict[str, Any]:
     try:
         import gym.envs.registration as registration
         import pybullet  # noqa: F401
+
+        # pybullet_envs needs pkg_resources, which setuptools 81 and later no longer ship.
+        _import("pkg_resources")
     except ImportError as err:
         raise ImportError(
             "suite 'pybullet' needs pybullet and the old gym: "
