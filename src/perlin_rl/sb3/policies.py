@@ -65,7 +65,25 @@ class NoisyPolicyMixin:
     ``torch.load(weights_only=True)`` because it is stored as a byte tensor.
     """
 
+    noise: str | NoiseProcess
+    noise_kwargs: dict[str, Any] | None
     noise_streams: NoiseStreams
+    action_space: spaces.Space
+
+    def _build_noise_streams(
+        self, noise: str | NoiseProcess, noise_kwargs: dict[str, Any] | None
+    ) -> NoiseStreams:
+        """Create the streams once the networks exist (so their init is plain SB3's)."""
+        self.noise = noise
+        self.noise_kwargs = noise_kwargs
+        action_dim = get_action_dim(self.action_space)
+        self.noise_streams = NoiseStreams(noise, noise_kwargs, action_dim, seed=_noise_seed())
+        return self.noise_streams
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()  # type: ignore[misc]
+        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs)
+        return data
 
     def get_extra_state(self) -> th.Tensor:
         """Return the streams' state as a byte tensor for the policy's ``state_dict``."""
@@ -137,16 +155,8 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
         check_box_action_space(action_space)
         check_no_sde(use_sde)
         super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
-        self.noise = noise
-        self.noise_kwargs = noise_kwargs
-        action_dim = get_action_dim(action_space)
-        self.noise_streams = NoiseStreams(noise, noise_kwargs, action_dim, seed=_noise_seed())
-        self.action_dist = NoisyDiagGaussianDistribution(action_dim, self.noise_streams)
-
-    def _get_constructor_parameters(self) -> dict[str, Any]:
-        data = super()._get_constructor_parameters()
-        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs)
-        return data
+        streams = self._build_noise_streams(noise, noise_kwargs)
+        self.action_dist = NoisyDiagGaussianDistribution(streams.action_dim, streams)
 
 
 class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
@@ -179,15 +189,5 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
         check_box_action_space(action_space)
         check_no_sde(use_sde)
         super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
-        self.noise = noise
-        self.noise_kwargs = noise_kwargs
-        action_dim = get_action_dim(action_space)
-        self.noise_streams = NoiseStreams(noise, noise_kwargs, action_dim, seed=_noise_seed())
-        self.actor.action_dist = NoisySquashedDiagGaussianDistribution(
-            action_dim, self.noise_streams
-        )
-
-    def _get_constructor_parameters(self) -> dict[str, Any]:
-        data = super()._get_constructor_parameters()
-        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs)
-        return data
+        streams = self._build_noise_streams(noise, noise_kwargs)
+        self.actor.action_dist = NoisySquashedDiagGaussianDistribution(streams.action_dim, streams)
