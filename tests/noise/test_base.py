@@ -7,6 +7,8 @@ import pytest
 
 from perlin_rl.noise import NOISE_KINDS, NoiseProcess, make_noise
 
+from .helpers import run
+
 # Envs whose state a reset must leave alone; white noise has no per-env state to compare.
 STATEFUL_KINDS = [kind for kind in NOISE_KINDS if kind != "white"]
 # Short sequences so the colored kinds renew their sequences inside the tests.
@@ -15,10 +17,6 @@ SMALL = {"pink": {"seq_len": 16}, "halfbeta": {"seq_len": 16}, "colored": {"seq_
 
 def build(kind, shape=(4, 3), seed=0):
     return make_noise(kind, shape, seed=seed, **SMALL.get(kind, {}))
-
-
-def run(proc, n):
-    return np.stack([proc.sample().copy() for _ in range(n)])
 
 
 @pytest.mark.parametrize("kind", NOISE_KINDS)

@@ -5,9 +5,7 @@ import numpy as np
 from perlin_rl.noise import make_noise, perlin
 from perlin_rl.noise.lines import line_points
 
-
-def run(proc, n):
-    return np.stack([proc.sample().copy() for _ in range(n)])
+from .helpers import run
 
 
 def test_block_holds_about_65536_values_within_8_to_4096_steps():

@@ -8,13 +8,7 @@ import pytest
 from perlin_rl.noise import make_noise
 from perlin_rl.noise.colored import colorednoise_variance
 
-
-def run(proc, n):
-    return np.stack([proc.sample().copy() for _ in range(n)])
-
-
-def lag1(x):
-    return np.corrcoef(x[1:].ravel(), x[:-1].ravel())[0, 1]
+from .helpers import lag1, run
 
 
 @pytest.mark.parametrize(

@@ -7,6 +7,8 @@ import pytest
 
 from perlin_rl.noise import make_noise
 
+from .helpers import lag1
+
 
 def test_stationary_unit_variance_and_lag1():
     proc = make_noise("ou", (64, 4), seed=0, theta=1.0, dt=0.5)
@@ -17,7 +19,7 @@ def test_stationary_unit_variance_and_lag1():
     # sqrt((1 - a^2) / 128000) = 0.0022. All bounds are >= 5 sd.
     assert abs(x.mean()) < 0.03
     assert abs(x.var() - 1) < 0.04
-    assert abs(np.corrcoef(x[1:].ravel(), x[:-1].ravel())[0, 1] - a) < 0.011
+    assert abs(lag1(x) - a) < 0.011
     # Started from the stationary law: the first step alone is N(0, 1) over 256 streams
     # (sd of the variance sqrt(2 / 256) = 0.088).
     assert abs(x[0].var() - 1) < 0.44

@@ -11,13 +11,7 @@ from perlin_rl.noise import make_noise, perlin
 from perlin_rl.noise.lines import line_points
 from perlin_rl.noise.normalize import get_normalizer
 
-
-def run(proc, n):
-    return np.stack([proc.sample().copy() for _ in range(n)])
-
-
-def lag1(x):
-    return np.corrcoef(x[1:].ravel(), x[:-1].ravel())[0, 1]
+from .helpers import lag1, run
 
 
 def test_values_are_normalised_perlin_on_the_lines():
