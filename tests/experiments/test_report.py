@@ -142,3 +142,46 @@ def test_an_empty_store_reports_that_nothing_is_complete(tmp_path):
 def test_a_dir_without_store_is_an_error(tmp_path):
     with pytest.raises(ValueError, match="no results store"):
         write_report(tmp_path)
+
+
+def test_training_successes_are_counted_per_noise_for_envs_with_is_success(tmp_path):
+    # Two maze runs per noise; perlin's seed 1 finds the goal in 3 of 4 + 1 of 2 episodes.
+    found = {
+        ("perlin", 0): (0.0, 0.0),
+        ("perlin", 1): (0.75, 0.5),
+        ("white", 0): (0.0, 0.0),
+        ("white", 1): (0.0, 0.0),
+    }
+    with ResultsStore.in_dir(tmp_path) as store:
+        store.set_meta({"sweep_json": "{}", "versions": "{}"})
+        for (noise, seed), (first, second) in found.items():
+            run_id = f"mazes/M:{noise}:{seed}"
+            store.add_runs(
+                [
+                    {
+                        "run_id": run_id,
+                        "env": "mazes/M",
+                        "suite": "mazes",
+                        "noise": noise,
+                        "seed": seed,
+                        "config_json": "{}",
+                        "config_hash": "h",
+                    }
+                ]
+            )
+            store.start(run_id)
+            final = 0.8 if (noise, seed) == ("perlin", 1) else 0.0
+            records = [
+                EvalRecord(0, "eval", 0.0, 0.0, 0.0, 0.0, None, 5),
+                EvalRecord(10, "train", first, 0.0, None, first, 0.3, 4),
+                EvalRecord(20, "train", second, 0.0, None, second, 0.3, 2),
+                EvalRecord(20, "eval", final, 0.0, final, final, None, 5),
+            ]
+            store.complete(run_id, records, 1.0)
+    text = write_report(tmp_path, reps=100).read_text()
+    assert "| mazes/M | perlin | 2 | 12 | 4 | 1/2 | 0 0.8 |" in text
+    assert "| mazes/M | white | 2 | 12 | 0 | 0/2 | 0 0 |" in text
+
+
+def test_envs_without_is_success_have_no_training_success_section(report):
+    assert "## Success during training" not in report.read_text()

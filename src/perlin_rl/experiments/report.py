@@ -1,7 +1,8 @@
 """The report of an output dir: tables and the paper's figures, computed from its store alone.
 
 Writes DIR/report.md and DIR/figures/*.png: per-env IQM with bootstrap CIs, learning curves,
-mean squared jerk, and per-suite returns normalised to the best noise (figures 8, 9, 20).
+mean squared jerk, how often training episodes succeeded (for envs with `is_success`), and
+per-suite returns normalised to the best noise (figures 8, 9, 20).
 """
 
 from __future__ import annotations
@@ -87,6 +88,55 @@ def final_scores(records: pd.DataFrame) -> pd.DataFrame:
     frame["eval_msj"] = last["msj"]
     frame["train_msj"] = train_msj.reindex(frame.index)
     return frame.reset_index()
+
+
+def training_successes(
+    records: pd.DataFrame, scores: pd.DataFrame, noises: list[str]
+) -> pd.DataFrame:
+    """How often the training episodes of each env and noise succeeded: exploration at work.
+
+    On a sparse-reward env (the mazes of figure 7) a final policy only solves the task if the
+    noise found the goal during training; these counts show whether it did. A record's
+    successes are its success rate times its episodes, so envs whose episodes all report
+    `is_success` are counted exactly; envs without `is_success` are left out.
+
+    :param records: the records of `load_results`
+    :param scores: the rows of `final_scores`
+    :param noises: the noise order
+    :return: one row per env and noise (envs in record order) with columns env, noise, runs,
+        episodes (training episodes that ended), successes (those that succeeded), runs_found
+        (runs with at least one success) and final_by_seed (the final success rates by seed)
+    """
+    train = records[(records["kind"] == "train") & records["success_rate"].notna()]
+    columns = ["env", "noise", "runs", "episodes", "successes", "runs_found", "final_by_seed"]
+    if train.empty:
+        return pd.DataFrame(columns=columns)
+    train = train.assign(successes=(train["success_rate"] * train["episodes"]).round())
+    per_run = train.groupby("run_id", sort=False).agg(
+        env=("env", "first"),
+        noise=("noise", "first"),
+        episodes=("episodes", "sum"),
+        successes=("successes", "sum"),
+    )
+    final_by_seed = {
+        key: " ".join(f"{value:g}" for value in group)
+        for key, group in scores.sort_values("seed").groupby(["env", "noise"])["final_success"]
+    }
+    rows = [
+        [
+            env,
+            noise,
+            len(group),
+            int(group["episodes"].sum()),
+            int(group["successes"].sum()),
+            int((group["successes"] > 0).sum()),
+            final_by_seed.get((env, noise), ""),
+        ]
+        for env, runs in per_run.groupby("env", sort=False)
+        for noise in noises
+        if not (group := runs[runs["noise"] == noise]).empty
+    ]
+    return pd.DataFrame(rows, columns=columns)
 
 
 def _estimate(values: pd.Series, reps: int, seed: int) -> Estimate:
@@ -364,8 +414,45 @@ def _results_sections(
                 f"![mean squared jerk, {suite} {page}]({FIGURES_DIR}/{msj})",
                 "",
             ]
+    lines += _training_successes_section(training_successes(records, scores, noises))
     lines += _normalized_section(table, noises, suites, figures)
     return lines
+
+
+def _training_successes_section(successes: pd.DataFrame) -> list[str]:
+    if successes.empty:
+        return []
+    header = [
+        "env",
+        "noise",
+        "runs",
+        "training episodes",
+        "succeeded",
+        "runs with a success",
+        "final success by seed",
+    ]
+    rows = [
+        [
+            row.env,
+            row.noise,
+            str(row.runs),
+            str(row.episodes),
+            str(row.successes),
+            f"{row.runs_found}/{row.runs}",
+            row.final_by_seed,
+        ]
+        for row in successes.itertuples()
+    ]
+    return [
+        "## Success during training",
+        "",
+        "The training episodes that ended, summed over runs, and how many of them succeeded"
+        " (`is_success`): whether the noise found the goal at all. Final success by seed: the"
+        " deterministic policy's success rate at the last evaluation, seeds in ascending order.",
+        "",
+        *_markdown_table(header, rows),
+        "",
+    ]
 
 
 def _normalized_section(
