@@ -26,6 +26,12 @@ def test_iqm_ci_is_seeded_and_leaves_the_global_rng_alone():
     assert low < value < high
 
 
+def test_iqm_ci_does_not_depend_on_the_order_of_the_runs():
+    scores = np.random.default_rng(1).normal(size=(7, 3))
+    shuffled = np.random.default_rng(2).permuted(scores, axis=0)
+    assert iqm_ci(shuffled, reps=300, seed=0) == iqm_ci(scores, reps=300, seed=0)
+
+
 def test_iqm_ci_width_matches_the_trimmed_mean_standard_error():
     # The 25% trimmed mean of N(0, 1) has asymptotic variance ~1.19 / n (efficiency 0.84),
     # so a 95% interval of n = 200 runs is ~2 * 1.96 * sqrt(1.19 / 200) = 0.30 wide. The

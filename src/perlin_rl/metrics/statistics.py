@@ -80,7 +80,8 @@ def iqm_ci(
     :param seed: seed of the bootstrap (same seed -> same interval)
     :return: (IQM, lower, upper); lower and upper are NaN with fewer than 2 runs
     """
-    scores = _as_runs_by_tasks(scores)
+    # Sorted runs: the interval depends on the scores, not on the order the runs came in.
+    scores = np.sort(_as_runs_by_tasks(scores), axis=0)
     point, low, high = _bootstrap(scores, lambda s: np.array([iqm(s)]), reps, confidence, seed)
     return float(point[0]), float(low[0]), float(high[0])
 
