@@ -17,6 +17,7 @@ import pandas as pd
 from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import EngFormatter
 
 from perlin_rl.experiments.store import ResultsStore, utc_now
 from perlin_rl.metrics.statistics import (
@@ -251,6 +252,7 @@ def plot_curves(
                 axis.fill_between(steps, low, high, color=colors[noise], alpha=0.2, linewidth=0)
         axis.set_title(env, fontsize=9)
         axis.set_xlabel("environment steps")
+        axis.xaxis.set_major_formatter(EngFormatter(sep=""))
         axis.set_ylabel("IQM return")
         axis.legend(fontsize=7)
     _save(figure, path)
