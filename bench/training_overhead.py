@@ -21,6 +21,7 @@ import torch as th
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import VecNormalize
 
 from perlin_rl.sb3 import make_model
@@ -86,6 +87,8 @@ def timed_run(
     processes on the machine than wall time; collection alone is where the noise is drawn.
     """
     model = build(venv(env_id, seed), seed)
+    # A logger without outputs: SB3's default would create a /tmp/SB3-* folder per model.
+    model.set_logger(Logger(folder=None, output_formats=[]))
     wall, cpu = time.perf_counter(), time.process_time()
     model.learn(rollouts * BASE["n_steps"] * N_ENVS)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
