@@ -26,10 +26,13 @@ def test_iqm_ci_is_seeded_and_leaves_the_global_rng_alone():
     assert low < value < high
 
 
-def test_iqm_ci_does_not_depend_on_the_order_of_the_runs():
+def test_intervals_do_not_depend_on_the_order_of_the_runs():
     scores = np.random.default_rng(1).normal(size=(7, 3))
-    shuffled = np.random.default_rng(2).permuted(scores, axis=0)
+    shuffled = np.random.default_rng(2).permutation(scores, axis=0)
     assert iqm_ci(shuffled, reps=300, seed=0) == iqm_ci(scores, reps=300, seed=0)
+    curve, shuffled_curve = iqm_curve_ci(scores, reps=300), iqm_curve_ci(shuffled, reps=300)
+    for bound, shuffled_bound in zip(curve, shuffled_curve, strict=True):
+        assert np.array_equal(bound, shuffled_bound)
 
 
 def test_iqm_ci_width_matches_the_trimmed_mean_standard_error():

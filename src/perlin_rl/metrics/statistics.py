@@ -51,6 +51,9 @@ def iqm(scores: np.ndarray, axis: int | None = None) -> np.ndarray:
 def _bootstrap(
     scores: np.ndarray, func, reps: int, confidence: float, seed: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    # Runs sorted per column: an interval depends on the scores, not on the order the runs
+    # came in (the statistics here are per column, so the sort changes no point estimate).
+    scores = np.sort(scores, axis=0)
     point = np.asarray(func(scores), dtype=float)
     if scores.shape[0] < MIN_RUNS_FOR_CI:
         nan = np.full_like(point, np.nan)
@@ -80,8 +83,7 @@ def iqm_ci(
     :param seed: seed of the bootstrap (same seed -> same interval)
     :return: (IQM, lower, upper); lower and upper are NaN with fewer than 2 runs
     """
-    # Sorted runs: the interval depends on the scores, not on the order the runs came in.
-    scores = np.sort(_as_runs_by_tasks(scores), axis=0)
+    scores = _as_runs_by_tasks(scores)
     point, low, high = _bootstrap(scores, lambda s: np.array([iqm(s)]), reps, confidence, seed)
     return float(point[0]), float(low[0]), float(high[0])
 
