@@ -59,6 +59,8 @@ def test_metaworld_table_3_and_its_clip_schedule():
 def test_n_envs_keeps_the_rollout_total():
     assert preset("metaworld", n_envs=8)["n_steps"] == 2000
     assert preset("base", n_envs=1)["n_steps"] == 2048
+    assert preset("base", samples="per_env")["n_steps"] == 2048
+    assert preset("pybullet", n_envs=3, samples="per_env")["n_steps"] == 8192
     with pytest.raises(ValueError, match="n_envs=3"):
         preset("base", n_envs=3)
 

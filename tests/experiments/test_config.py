@@ -33,15 +33,34 @@ def test_file_then_flags_then_set(tmp_path):
     assert config.all_envs() == ["mountaincar/MountainCarContinuous-v0"]
 
 
-def test_the_grid_is_env_then_noise_then_seed():
+def test_the_grid_is_seed_then_env_then_noise():
     config = validate(SweepConfig, {**GRID, "seeds": [3, 5]})
     ids = [run.run_id for run in config.runs()]
     assert ids == [
         "MountainCarContinuous-v0:perlin:3",
-        "MountainCarContinuous-v0:perlin:5",
         "MountainCarContinuous-v0:white:3",
+        "MountainCarContinuous-v0:perlin:5",
         "MountainCarContinuous-v0:white:5",
     ]
+
+
+def test_samples_reading_sets_the_per_env_n_steps():
+    total = validate(RunConfig, {"env": "MountainCarContinuous-v0", "noise": "white", "seed": 0})
+    per_env = validate(
+        RunConfig,
+        {"env": "MountainCarContinuous-v0", "noise": "white", "seed": 0, "samples": "per_env"},
+    )
+    assert total.resolved_algo_kwargs()["n_steps"] == 512
+    assert per_env.resolved_algo_kwargs()["n_steps"] == 2048
+    assert per_env.resolved()["config"]["samples"] == "per_env"
+    assert config_hash(per_env.resolved()) != config_hash(total.resolved())
+
+
+def test_unknown_samples_reading_names_the_readings():
+    with pytest.raises(
+        ValueError, match="unknown samples reading 'per-env'; choose one of: total, per_env"
+    ):
+        validate(SweepConfig, {**GRID, "samples": "per-env"})
 
 
 def test_noise_arms_of_one_kind_with_parameters():

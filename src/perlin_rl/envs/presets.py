@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, get_args
 
 from torch import nn
 
@@ -16,13 +16,19 @@ from perlin_rl.envs.suites import BASE, SUITE_SPECS
 PAPER_NOISES = ("perlin", "white", "gsde", "pink", "halfbeta")
 """The five noises of the paper's tables, one column each."""
 
+SampleReading = Literal["total", "per_env"]
+"""The two readings of the tables' "number samples (n_steps)" (see :func:`preset`)."""
+SAMPLE_READINGS: tuple[str, ...] = get_args(SampleReading)
+DEFAULT_SAMPLE_READING: SampleReading = "total"
+
 
 @dataclass(frozen=True)
 class PresetTable:
     """One column of appendix C's tables, as the paper writes it.
 
-    :param total_samples: "number samples (n_steps)": environment steps per rollout summed over
-        the ``n_envs`` parallel envs (see :func:`preset` for why it is the total).
+    :param total_samples: "number samples (n_steps)": the number the table prints, read by
+        :func:`preset` as the rollout's total over the ``n_envs`` envs or as SB3's per-env
+        ``n_steps`` (see there for both readings).
     :param n_envs: "num parallel envs".
     :param gae_lambda: GAE lambda.
     :param gamma: discount factor.
@@ -123,34 +129,53 @@ def _check_noise(noise: str) -> None:
         raise ValueError(f"unknown noise '{noise}'; choose one of: {', '.join(known)}")
 
 
-def preset(suite: str, noise: str = "perlin", n_envs: int | None = None) -> dict[str, Any]:
+def preset(
+    suite: str,
+    noise: str = "perlin",
+    n_envs: int | None = None,
+    samples: SampleReading = DEFAULT_SAMPLE_READING,
+) -> dict[str, Any]:
     """Return the suite's appendix C hyper-parameters as SB3 2.9 ``PPO`` keyword arguments.
 
-    ``n_steps`` is per env in SB3 (a rollout is ``n_steps * n_envs`` samples) while the tables'
-    "number samples (n_steps)" is the rollout's total over the 4 envs, so ``n_steps = total /
-    n_envs``: 512 (base), 2048 (PyBullet), 4000 (Meta-World). The total is what the cited
-    sources mean: the gSDE paper's PyBullet PPO collects 16 envs x 512 = 8192 samples per
-    rollout, table 2's number, and table 1's gSDE batch of 2048 is then one full-batch update
-    per epoch. Normalisation and the noise's own parameters are not PPO arguments: see
+    The tables' "number samples (n_steps)" has two readings, chosen by ``samples``:
+
+    - ``"total"`` (the default): the rollout's total over the envs, so SB3's per-env
+      ``n_steps = total / n_envs``: 512 (base), 2048 (PyBullet), 4000 (Meta-World). This is
+      what the cited sources mean: the gSDE paper's PyBullet PPO collects 16 envs x 512 = 8192
+      samples per rollout, table 2's number, and table 1's gSDE batch of 2048 is then one
+      full-batch update per epoch.
+    - ``"per_env"``: the parenthesis names SB3's own parameter, which is per env, so
+      ``n_steps`` is the table's number and a rollout holds ``n_envs`` times as many samples
+      (8192 in table 1 with 4 envs): a quarter of the PPO iterations per sample, and GAE over
+      rollouts four times as long.
+
+    Normalisation and the noise's own parameters are not PPO arguments: see
     :func:`normalization` and :func:`noise_kwargs`; gSDE also needs ``use_sde=True``.
 
     :param suite: a suite name, ``"base"`` or a table name (see :func:`table`).
     :param noise: the column: ``perlin``, ``white``, ``gsde``, ``pink``, ``halfbeta``, or any
         other kind of ``perlin_rl.noise.NOISE_KINDS`` (those take the shared column).
-    :param n_envs: the number of parallel envs; None for the table's 4. The total samples per
-        rollout stay the table's.
-    :raises ValueError: an unknown suite or noise, or ``n_envs`` not dividing the total.
+    :param n_envs: the number of parallel envs; None for the table's 4. Under ``"total"`` the
+        samples per rollout stay the table's.
+    :param samples: the reading of "number samples (n_steps)": ``"total"`` or ``"per_env"``.
+    :raises ValueError: an unknown suite, noise or reading, or (under ``"total"``) ``n_envs``
+        not dividing the total.
     """
     tab = table(suite)
     _check_noise(noise)
+    if samples not in SAMPLE_READINGS:
+        raise ValueError(
+            f"unknown samples reading {samples!r}; choose one of: {', '.join(SAMPLE_READINGS)}"
+        )
     envs = tab.n_envs if n_envs is None else n_envs
-    if envs < 1 or tab.total_samples % envs:
+    if envs < 1 or (samples == "total" and tab.total_samples % envs):
         raise ValueError(
             f"n_envs={envs} must be a positive divisor of the {tab.total_samples} samples per "
             "rollout of the table"
         )
+    n_steps = tab.total_samples // envs if samples == "total" else tab.total_samples
     kwargs: dict[str, Any] = {
-        "n_steps": tab.total_samples // envs,
+        "n_steps": n_steps,
         "batch_size": tab.batch_size,
         "n_epochs": tab.n_epochs,
         "learning_rate": tab.learning_rate,

@@ -167,6 +167,9 @@ class RunSettings(BaseModel):
     :param algo_kwargs: PPO arguments over the suite preset (`policy_kwargs` merged key-wise)
     :param normalize: VecNormalize of observations and rewards; None = the suite preset
     :param save_model: save the final model (and normalisation statistics) under DIR/models/
+    :param samples: the reading of appendix C's "number samples (n_steps)": "total" (the
+        rollout's total over the envs) or "per_env" (SB3's per-env n_steps), see
+        `perlin_rl.envs.preset`
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -178,6 +181,7 @@ class RunSettings(BaseModel):
     algo_kwargs: dict[str, Any] = Field(default_factory=dict)
     normalize: bool | None = None
     save_model: bool = False
+    samples: str = "total"
 
     @field_validator("algo_kwargs")
     @classmethod
@@ -192,6 +196,15 @@ class RunSettings(BaseModel):
             if key not in policy_arguments():
                 raise _choose("policy argument", key, policy_arguments())
         return algo_kwargs
+
+    @field_validator("samples")
+    @classmethod
+    def _check_samples(cls, samples: str) -> str:
+        from perlin_rl.envs.presets import SAMPLE_READINGS
+
+        if samples not in SAMPLE_READINGS:
+            raise _choose("samples reading", samples, SAMPLE_READINGS)
+        return samples
 
 
 class RunConfig(RunSettings):
@@ -231,7 +244,7 @@ class RunConfig(RunSettings):
         """
         from perlin_rl.envs import preset
 
-        base = preset(self.suite, noise=self.noise.kind, n_envs=self.n_envs)
+        base = preset(self.suite, noise=self.noise.kind, n_envs=self.n_envs, samples=self.samples)
         return merge(base, self.algo_kwargs)
 
     def resolved_noise_kwargs(self) -> dict[str, Any]:
@@ -324,7 +337,10 @@ class SweepConfig(RunSettings):
         return list(dict.fromkeys(ids))
 
     def runs(self) -> list[RunConfig]:
-        """Return every run of the grid, env-major, then noise, then seed.
+        """Return every run of the grid, seed-major, then env, then noise.
+
+        Seed-major so that a sweep stopped part way holds the first seeds of every arm, a
+        smaller but balanced comparison, rather than every seed of the first arms only.
 
         :return: the run configs
         """
@@ -332,9 +348,9 @@ class SweepConfig(RunSettings):
         common = {name: getattr(self, name) for name in settings}
         return [
             RunConfig(env=env, noise=noise, seed=seed, **common)
+            for seed in self.seeds
             for env in self.all_envs()
             for noise in self.noises
-            for seed in self.seeds
         ]
 
 
