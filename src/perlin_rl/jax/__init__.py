@@ -1,0 +1,27 @@
+"""Perlin noise and every baseline noise for JAX, and a PPO that vmaps over seeds and noises.
+
+The optional extra `perlin-rl[jax]`; nothing else in the package imports it.
+"""
+
+from perlin_rl.jax.base import JaxNoise
+from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
+from perlin_rl.jax.hashing import U64
+from perlin_rl.jax.ou import OUNoise
+from perlin_rl.jax.registry import JAX_NOISE_KINDS, NoiseSwitch, make_jax_noise
+from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
+
+__all__ = [
+    "JAX_NOISE_KINDS",
+    "U64",
+    "ColoredNoise",
+    "DirtyPerlinNoise",
+    "HalfBetaNoise",
+    "HarmonicPerlinNoise",
+    "JaxNoise",
+    "NoiseSwitch",
+    "OUNoise",
+    "PerlinNoise",
+    "PinkNoise",
+    "WhiteNoise",
+    "make_jax_noise",
+]

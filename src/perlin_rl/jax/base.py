@@ -1,0 +1,47 @@
+"""The protocol of every JAX noise: three pure functions over an explicit state.
+
+`init` makes the state of n envs, `sample` returns one step of noise and the next state, and
+`reset` restarts the envs whose done flag is set; all three jit, vmap and scan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import jax
+
+
+@dataclass(frozen=True)
+class JaxNoise:
+    """A noise of `n_dims` action dimensions; frozen and hashable, so jit can close over it.
+
+    :param n_dims: the number of action dimensions
+    """
+
+    kind: ClassVar[str]
+    n_dims: int
+
+    def init(self, key: jax.Array, n_envs: int) -> Any:
+        """Return the state of `n_envs` envs at the start of their first episode.
+
+        :param key: a PRNG key
+        :param n_envs: the number of envs
+        """
+        raise NotImplementedError
+
+    def sample(self, state: Any) -> tuple[jax.Array, Any]:
+        """Return the noise of the current step of every env, float32 (n_envs, n_dims).
+
+        :param state: the state
+        :return: the noise and the state of the next step
+        """
+        raise NotImplementedError
+
+    def reset(self, state: Any, done: jax.Array) -> Any:
+        """Restart the envs whose episode ended; the others are untouched.
+
+        :param state: the state
+        :param done: bool (n_envs,)
+        """
+        raise NotImplementedError

@@ -1,0 +1,113 @@
+"""Build JAX noises by the kind names of `perlin_rl.noise`, and switch between them per lane.
+
+`make_jax_noise` accepts the kinds and parameters of `make_noise` (less gSDE, which is no
+noise process); `NoiseSwitch` lets one vmapped program run several kinds side by side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from perlin_rl.jax.base import JaxNoise
+from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
+from perlin_rl.jax.ou import OUNoise
+from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
+from perlin_rl.noise.registry import noise_params
+
+_CLASSES: dict[str, type[JaxNoise]] = {
+    cls.kind: cls
+    for cls in (
+        WhiteNoise,
+        PerlinNoise,
+        HarmonicPerlinNoise,
+        DirtyPerlinNoise,
+        PinkNoise,
+        HalfBetaNoise,
+        ColoredNoise,
+        OUNoise,
+    )
+}
+
+JAX_NOISE_KINDS: tuple[str, ...] = tuple(_CLASSES)
+
+
+def make_jax_noise(kind: str, n_dims: int, **kwargs: Any) -> JaxNoise:
+    """Build the JAX noise `kind` with the parameters `make_noise(kind, ...)` accepts.
+
+    :param kind: one of JAX_NOISE_KINDS
+    :param n_dims: the number of action dimensions
+    :param kwargs: the parameters of that kind (see `perlin_rl.noise.noise_params(kind)`)
+    :return: the noise
+    """
+    if kind not in _CLASSES:
+        raise ValueError(f"unknown noise {kind!r}; choose one of: {', '.join(JAX_NOISE_KINDS)}")
+    allowed = noise_params(kind)
+    unknown = [name for name in kwargs if name not in allowed]
+    if unknown:
+        accepted = ", ".join(allowed) if allowed else "none"
+        raise ValueError(
+            f"noise {kind!r} does not take {', '.join(map(repr, unknown))}; it accepts: {accepted}"
+        )
+    return _CLASSES[kind](n_dims, **kwargs)
+
+
+class SwitchState(NamedTuple):
+    """The state of every branch, and the branch that this lane uses.
+
+    :param index: int32 scalar, the branch
+    :param branches: the states of all branches
+    """
+
+    index: jax.Array
+    branches: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class NoiseSwitch:
+    """Several noises behind one state, chosen by a (traced) index: vmap it over noises.
+
+    Every branch advances each step and the index selects the output, so a lane costs the sum
+    of the branches; that is small beside the policy's networks.
+
+    :param noises: the branches, of one `n_dims`
+    """
+
+    noises: tuple[JaxNoise, ...]
+
+    def __post_init__(self) -> None:
+        dims = {noise.n_dims for noise in self.noises}
+        if len(dims) != 1:
+            raise ValueError(f"the noises of a switch need one n_dims, got {sorted(dims)}")
+
+    def init(self, key: jax.Array, n_envs: int, index: jax.Array) -> SwitchState:
+        """Return the state of every branch, using branch `index`.
+
+        :param key: a PRNG key
+        :param n_envs: the number of envs
+        :param index: int32 scalar, the branch used
+        """
+        keys = jax.random.split(key, len(self.noises))
+        states = tuple(n.init(k, n_envs) for n, k in zip(self.noises, keys, strict=True))
+        return SwitchState(jnp.asarray(index, jnp.int32), states)
+
+    def sample(self, state: SwitchState) -> tuple[jax.Array, SwitchState]:
+        """Advance every branch and return the chosen one's noise (n_envs, n_dims).
+
+        :param state: the state
+        """
+        pairs = [n.sample(s) for n, s in zip(self.noises, state.branches, strict=True)]
+        eps = jnp.stack([p[0] for p in pairs])[state.index]
+        return eps, SwitchState(state.index, tuple(p[1] for p in pairs))
+
+    def reset(self, state: SwitchState, done: jax.Array) -> SwitchState:
+        """Restart the ended episodes in every branch.
+
+        :param state: the state
+        :param done: bool (n_envs,)
+        """
+        branches = tuple(n.reset(s, done) for n, s in zip(self.noises, state.branches, strict=True))
+        return SwitchState(state.index, branches)

@@ -1,0 +1,212 @@
+"""Noises that are a pure function of (episode seeds, step): white, Perlin, harmonic, dirty.
+
+The state is (PRNG key, episode seeds, step) per env; a reset draws new seeds for the envs
+whose done flag is set and restarts them at step 0, as the numpy `BlockNoise` does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from perlin_rl.jax.base import JaxNoise
+from perlin_rl.jax.hashing import U64, random_u64
+from perlin_rl.jax.perlin import hashed_normal, line_values, normalizer_fn
+from perlin_rl.noise.base import check_int_at_least
+from perlin_rl.noise.lines import line_fraction
+from perlin_rl.noise.perlin_process import (
+    DEFAULT_K_OFFSET,
+    DEFAULT_K_SPEED,
+    check_k_speed,
+    check_normalize,
+)
+
+
+class SeededState(NamedTuple):
+    """The state of a seeded noise: everything its next values depend on.
+
+    :param key: the PRNG key that draws the next episode seeds
+    :param seeds: the episode seeds, shape (n_envs, n_seeds)
+    :param steps: int32 (n_envs,), the next step of each env's episode
+    """
+
+    key: jax.Array
+    seeds: U64
+    steps: jax.Array
+
+
+@dataclass(frozen=True)
+class SeededNoise(JaxNoise):
+    """A noise given by `values(seeds, steps)`; subclasses say how many seeds an episode has.
+
+    :param n_dims: the number of action dimensions
+    """
+
+    @property
+    def n_seeds(self) -> int:
+        """The number of episode seeds of each env."""
+        return 1
+
+    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
+        """Return the noise of the given steps; a pure function, so vmap and jit freely.
+
+        :param seeds: episode seeds of shape (..., n_seeds)
+        :param steps: int32 steps of shape (...)
+        :return: float32 array (..., n_dims)
+        """
+        raise NotImplementedError
+
+    def init(self, key: jax.Array, n_envs: int) -> SeededState:
+        """Draw the first episode seeds of `n_envs` envs, all at step 0.
+
+        :param key: a PRNG key
+        :param n_envs: the number of envs
+        """
+        key, draw = jax.random.split(key)
+        return SeededState(
+            key, random_u64(draw, (n_envs, self.n_seeds)), jnp.zeros(n_envs, jnp.int32)
+        )
+
+    def sample(self, state: SeededState) -> tuple[jax.Array, SeededState]:
+        """Return the current step of every env and advance the steps.
+
+        :param state: the state
+        :return: float32 (n_envs, n_dims) and the next state
+        """
+        return self.values(state.seeds, state.steps), state._replace(steps=state.steps + 1)
+
+    def reset(self, state: SeededState, done: jax.Array) -> SeededState:
+        """Draw new episode seeds for the envs whose episode ended and restart them.
+
+        :param state: the state
+        :param done: bool (n_envs,)
+        """
+        key, draw = jax.random.split(state.key)
+        fresh = random_u64(draw, state.seeds.hi.shape)
+        mask = done[:, None]
+        seeds = U64(
+            jnp.where(mask, fresh.hi, state.seeds.hi), jnp.where(mask, fresh.lo, state.seeds.lo)
+        )
+        return SeededState(key, seeds, jnp.where(done, 0, state.steps))
+
+
+def _seed(seeds: U64, index: int) -> U64:
+    return U64(seeds.hi[..., index], seeds.lo[..., index])
+
+
+@dataclass(frozen=True)
+class WhiteNoise(SeededNoise):
+    """I.i.d. N(0, 1), hashed from (episode seed, step) like dirty Perlin's white part.
+
+    :param n_dims: the number of action dimensions
+    """
+
+    kind = "white"
+
+    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
+        """Return i.i.d. N(0, 1) of shape (..., n_dims); see `SeededNoise.values`."""
+        return hashed_normal(_seed(seeds, 0), steps, self.n_dims)
+
+
+@dataclass(frozen=True)
+class PerlinNoise(SeededNoise):
+    """The Perlin process of section 3.1: `perlin_rl.noise.PerlinNoise`'s values, in JAX.
+
+    :param n_dims: the number of action dimensions
+    :param k_speed: step length along the line (> 0, not an integer); the paper's 0.33
+    :param k_offset: only frac(k_offset) matters; the shipped normalisers are for pi
+    :param normalize: "poly" (the paper's) or "quantile"
+    """
+
+    kind = "perlin"
+    k_speed: float = DEFAULT_K_SPEED
+    k_offset: float = DEFAULT_K_OFFSET
+    normalize: str = "poly"
+
+    def __post_init__(self) -> None:
+        check_k_speed(self.k_speed)
+        check_normalize(self.normalize)
+        line_fraction(self.k_offset)
+
+    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
+        """Return normalised Perlin noise of shape (..., n_dims); see `SeededNoise.values`."""
+        y_frac = line_fraction(self.k_offset)
+        raw = line_values(_seed(seeds, 0), steps, self.k_speed, y_frac, self.n_dims)
+        return normalizer_fn(self.normalize, y_frac)(raw)
+
+
+@dataclass(frozen=True)
+class HarmonicPerlinNoise(PerlinNoise):
+    """Octave i has amplitude 1/2^i and speed 2^i k_speed; unit variance (appendix F).
+
+    :param n_dims: the number of action dimensions
+    :param k_speed: speed of the first octave
+    :param k_offset: sets the fractional offset of the lines
+    :param normalize: "poly" or "quantile", applied to every octave
+    :param octaves: the number of octaves (>= 1)
+    """
+
+    kind = "harmonic_perlin"
+    octaves: int = 3
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_int_at_least(self.octaves, "octaves", 1)
+        for octave in range(1, self.octaves):
+            check_k_speed(self.k_speed * 2**octave, f"k_speed * 2^{octave} (octave {octave})")
+
+    @property
+    def n_seeds(self) -> int:
+        """One episode seed per octave."""
+        return self.octaves
+
+    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
+        """Return the weighted sum of octaves, shape (..., n_dims); see `SeededNoise.values`."""
+        y_frac = line_fraction(self.k_offset)
+        normalizer = normalizer_fn(self.normalize, y_frac)
+        amplitudes = 0.5 ** np.arange(self.octaves)
+        weights = (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
+        total = 0.0
+        for octave, weight in enumerate(weights):
+            speed = self.k_speed * 2**octave
+            raw = line_values(_seed(seeds, octave), steps, speed, y_frac, self.n_dims)
+            total = total + weight * normalizer(raw)
+        return total
+
+
+@dataclass(frozen=True)
+class DirtyPerlinNoise(PerlinNoise):
+    """Perlin mixed with white noise: (f w + (1 - f) p) / sqrt(f^2 + (1 - f)^2) (appendix F).
+
+    :param n_dims: the number of action dimensions
+    :param k_speed: speed of the Perlin part
+    :param k_offset: sets the fractional offset of the lines
+    :param normalize: "poly" or "quantile", applied to the Perlin part
+    :param dirty_ratio: the weight f in [0, 1] of the white part; the paper shows 1/3
+    """
+
+    kind = "dirty_perlin"
+    dirty_ratio: float = field(default=1 / 3)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not 0.0 <= self.dirty_ratio <= 1.0:
+            raise ValueError(f"dirty_ratio must be a number in [0, 1], got {self.dirty_ratio!r}")
+
+    @property
+    def n_seeds(self) -> int:
+        """A Perlin seed and a white seed."""
+        return 2
+
+    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
+        """Return the mixture, shape (..., n_dims); see `SeededNoise.values`."""
+        f = self.dirty_ratio
+        scale = math.sqrt(f**2 + (1 - f) ** 2)
+        perlin = super().values(seeds, steps)
+        white = hashed_normal(_seed(seeds, 1), steps, self.n_dims)
+        return np.float32((1 - f) / scale) * perlin + np.float32(f / scale) * white
