@@ -1,0 +1,226 @@
+"""rejax's PPO with exploration noise from `perlin_rl.jax` and SB3's PPO update.
+
+Subclassing rejax's PPO keeps its training loop, GAE and minibatching; what changes is what
+SB3 does differently: eps from our noise per env and step (restarted at episode ends), one
+Adam (eps 1e-5) over actor and critic with a global gradient-norm clip, an unclipped value
+loss, VecNormalize, and the bootstrap of truncated episodes from their final observation.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+from flax.training.train_state import TrainState
+from rejax import PPO
+from rejax.algos.algorithm import register_init
+from rejax.algos.ppo import AdvantageMinibatch, Trajectory
+
+from perlin_rl.jax.ppo.networks import Actor, Critic, gaussian_entropy, gaussian_log_prob
+from perlin_rl.jax.ppo.normalisation import (
+    init_norm,
+    normalize_obs,
+    normalize_reward,
+    update_obs,
+)
+from perlin_rl.jax.registry import NoiseSwitch
+
+
+class TrainStats(NamedTuple):
+    """Running totals over the training episodes, and what the next step needs to go on.
+
+    Differences between two evaluations give the numbers of the period between them.
+
+    :param episode_return: (n_envs,) raw return of each env's episode so far
+    :param last_action: (n_envs, d) the previous executed action
+    :param has_last: (n_envs,) whether the previous action is of the same episode
+    :param episodes: the number of ended episodes
+    :param return_sum: the sum of their returns
+    :param successes: how many ended with `is_success`
+    :param jerk_sum: the sum of squared jerks (mean over action dimensions) of executed actions
+    :param jerk_count: the number of jerks summed
+    """
+
+    episode_return: jax.Array
+    last_action: jax.Array
+    has_last: jax.Array
+    episodes: jax.Array
+    return_sum: jax.Array
+    successes: jax.Array
+    jerk_sum: jax.Array
+    jerk_count: jax.Array
+
+
+def _zero() -> jax.Array:
+    return jnp.zeros((), jnp.float32)
+
+
+class NoisyPPO(PPO):
+    """PPO whose Gaussian policy draws eps from a `NoiseSwitch` instead of i.i.d. normals.
+
+    :param noise: the noises the lanes choose from (index given to `train_lane`)
+    :param norm_obs: normalise observations as VecNormalize
+    :param norm_reward: normalise rewards as VecNormalize
+    :param eval_episodes: episodes per evaluation, deterministic and noisy each
+    """
+
+    noise: NoiseSwitch = struct.field(pytree_node=False, default=None)
+    norm_obs: bool = struct.field(pytree_node=False, default=True)
+    norm_reward: bool = struct.field(pytree_node=False, default=True)
+    eval_episodes: int = struct.field(pytree_node=False, default=10)
+
+    @classmethod
+    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
+        """Build SB3's separate tanh MLPs; pops `hidden` and `log_std_init` from `config`."""
+        hidden = tuple(config.pop("hidden", (64, 64)))
+        action_dim = int(env.action_space(env_params).shape[0])
+        actor = Actor(action_dim, hidden, float(config.pop("log_std_init", 0.0)))
+        return {"actor": actor, "critic": Critic(hidden)}
+
+    @register_init
+    def initialize_network_params(self, rng: jax.Array) -> dict[str, Any]:
+        """One Adam over both networks, after clipping the global gradient norm (as SB3)."""
+        rng_actor, rng_critic = jax.random.split(rng)
+        obs = jnp.zeros((1, *self.env.observation_space(self.env_params).shape))
+        params = {
+            "actor": self.actor.init(rng_actor, obs),
+            "critic": self.critic.init(rng_critic, obs),
+        }
+        tx = optax.chain(
+            optax.clip_by_global_norm(self.max_grad_norm),
+            optax.adam(self.learning_rate, eps=1e-5),
+        )
+        return {"agent_ts": TrainState.create(apply_fn=(), params=params, tx=tx)}
+
+    @register_init
+    def initialize_exploration_state(self, rng: jax.Array) -> dict[str, Any]:
+        """Noise (branch 0 until `train_lane` sets it), VecNormalize and the episode totals."""
+        obs_shape = self.env.observation_space(self.env_params).shape
+        n, d = self.num_envs, self.noise.noises[0].n_dims
+        stats = TrainStats(
+            jnp.zeros(n), jnp.zeros((n, d)), jnp.zeros(n, bool), *(_zero() for _ in range(5))
+        )
+        return {
+            "noise_state": self.noise.init(rng, n, 0),
+            "norm": init_norm(obs_shape, n),
+            "stats": stats,
+        }
+
+    def train_lane(self, rng: jax.Array, noise_index: jax.Array) -> tuple[Any, Any]:
+        """Train one agent with noise branch `noise_index`; vmap this over seeds and noises.
+
+        :param rng: the lane's PRNG key
+        :param noise_index: int32 scalar, the branch of `noise`
+        :return: the final train state and the stacked evaluations (one at step 0)
+        """
+        rng_init, rng_noise = jax.random.split(rng)
+        ts = self.init_state(rng_init)
+        # VecNormalize's reset: the first observations enter the statistics, then get scaled.
+        norm = update_obs(ts.norm, ts.last_obs, self.norm_obs)
+        ts = ts.replace(
+            noise_state=self.noise.init(rng_noise, self.num_envs, noise_index),
+            norm=norm,
+            last_obs=normalize_obs(norm, ts.last_obs, self.norm_obs),
+        )
+        return self.train(train_state=ts)
+
+    def collect_trajectories(self, ts: Any) -> tuple[Any, Trajectory]:
+        """Roll out `num_steps` steps of every env with noisy actions mean + std * eps."""
+        space = self.env.action_space(self.env_params)
+
+        def env_step(ts: Any, _: None) -> tuple[Any, Trajectory]:
+            rng, rng_steps = jax.random.split(ts.rng)
+            params = ts.agent_ts.params
+            mean, log_std = self.actor.apply(params["actor"], ts.last_obs)
+            eps, noise_state = self.noise.sample(ts.noise_state)
+            action = mean + jnp.exp(log_std) * eps
+            executed = jnp.clip(action, space.low, space.high)
+            keys = jax.random.split(rng_steps, self.num_envs)
+            raw_obs, env_state, reward, terminated, truncated, info = self.vmap_step(
+                keys, ts.env_state, executed, self.env_params
+            )
+            done = terminated | truncated
+            norm = update_obs(ts.norm, raw_obs, self.norm_obs)
+            norm, scaled = normalize_reward(norm, reward, done, self.gamma, self.norm_reward)
+            final_obs = normalize_obs(norm, info["final_observation"], self.norm_obs)
+            # SB3 adds gamma * V(final obs) to the reward of a step cut by the time limit; one
+            # critic call values both the step's observation and the final one.
+            both = self.critic.apply(params["critic"], jnp.concatenate([ts.last_obs, final_obs]))
+            value, bootstrap = both[: self.num_envs], both[self.num_envs :]
+            scaled = scaled + self.gamma * bootstrap * (truncated & ~terminated)
+            stats = _count(ts.stats, executed, reward, done, info["is_success"])
+            transition = Trajectory(
+                ts.last_obs, action, gaussian_log_prob(mean, log_std, action), scaled, value, done
+            )
+            ts = ts.replace(
+                rng=rng,
+                env_state=env_state,
+                last_obs=normalize_obs(norm, raw_obs, self.norm_obs),
+                last_done=done,
+                global_step=ts.global_step + self.num_envs,
+                noise_state=self.noise.reset(noise_state, done),
+                norm=norm,
+                stats=stats,
+            )
+            return ts, transition
+
+        return jax.lax.scan(env_step, ts, None, self.num_steps)
+
+    def train_iteration(self, ts: Any) -> Any:
+        """One rollout, GAE, and `num_epochs` epochs of shuffled minibatches."""
+        ts, trajectories = self.collect_trajectories(ts)
+        last_val = self.critic.apply(ts.agent_ts.params["critic"], ts.last_obs)
+        last_val = jnp.where(ts.last_done, 0.0, last_val)
+        advantages, targets = self.calculate_gae(trajectories, last_val)
+
+        def epoch(ts: Any, _: None) -> tuple[Any, None]:
+            rng, rng_shuffle = jax.random.split(ts.rng)
+            batch = AdvantageMinibatch(trajectories, advantages, targets)
+            minibatches = self.shuffle_and_split(batch, rng_shuffle)
+            ts, _ = jax.lax.scan(
+                lambda t, mb: (self.update(t, mb), None), ts.replace(rng=rng), minibatches
+            )
+            return ts, None
+
+        ts, _ = jax.lax.scan(epoch, ts, None, self.num_epochs)
+        return ts
+
+    def update(self, ts: Any, batch: AdvantageMinibatch) -> Any:
+        """One gradient step of SB3's PPO loss on a minibatch."""
+        data = batch.trajectories
+
+        def loss(params: Any) -> jax.Array:
+            mean, log_std = self.actor.apply(params["actor"], data.obs)
+            value = self.critic.apply(params["critic"], data.obs)
+            ratio = jnp.exp(gaussian_log_prob(mean, log_std, data.action) - data.log_prob)
+            adv = batch.advantages
+            adv = (adv - adv.mean()) / (adv.std(ddof=1) + 1e-8)
+            clipped = jnp.clip(ratio, 1 - self.clip_eps, 1 + self.clip_eps)
+            policy_loss = -jnp.minimum(adv * ratio, adv * clipped).mean()
+            value_loss = jnp.mean((batch.targets - value) ** 2)
+            return (
+                policy_loss - self.ent_coef * gaussian_entropy(log_std) + self.vf_coef * value_loss
+            )
+
+        grads = jax.grad(loss)(ts.agent_ts.params)
+        return ts.replace(agent_ts=ts.agent_ts.apply_gradients(grads=grads))
+
+
+def _count(
+    stats: TrainStats, executed: jax.Array, reward: jax.Array, done: jax.Array, success: jax.Array
+) -> TrainStats:
+    episode_return = stats.episode_return + reward
+    jerk = jnp.mean((executed - stats.last_action) ** 2, axis=-1)
+    return TrainStats(
+        episode_return=jnp.where(done, 0.0, episode_return),
+        last_action=executed,
+        has_last=~done,
+        episodes=stats.episodes + done.sum(),
+        return_sum=stats.return_sum + jnp.where(done, episode_return, 0.0).sum(),
+        successes=stats.successes + (done & success).sum(),
+        jerk_sum=stats.jerk_sum + jnp.where(stats.has_last, jerk, 0.0).sum(),
+        jerk_count=stats.jerk_count + stats.has_last.sum(),
+    )

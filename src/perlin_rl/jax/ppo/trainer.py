@@ -1,0 +1,184 @@
+"""Train many PPO agents at once: seeds x noises vmapped in one compiled program.
+
+`train_many` builds NoisyPPO from appendix C's preset (either reading of its n_steps), compiles
+once, runs, and returns every lane's evaluations as numpy arrays, with compile and run times.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from perlin_rl.envs.presets import (
+    DEFAULT_SAMPLE_READING,
+    SampleReading,
+    noise_kwargs,
+    preset,
+    table,
+)
+from perlin_rl.jax.envs import make_jax_env
+from perlin_rl.jax.ppo.algorithm import NoisyPPO
+from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
+from perlin_rl.jax.registry import NoiseSwitch, make_jax_noise
+
+
+def ppo_settings(
+    suite: str = "base", samples: SampleReading = DEFAULT_SAMPLE_READING, n_envs: int | None = None
+) -> dict[str, Any]:
+    """Return appendix C's PPO hyper-parameters as NoisyPPO settings (`preset` is their home).
+
+    :param suite: a suite or table name, as `perlin_rl.envs.preset` takes
+    :param samples: the reading of "number samples (n_steps)": "total" or "per_env"
+    :param n_envs: parallel envs per agent; None for the table's 4
+    """
+    kwargs = preset(suite, "white", n_envs=n_envs, samples=samples)
+    tab = table(suite)
+    envs = tab.n_envs if n_envs is None else n_envs
+    if kwargs["clip_range"] is not None and not isinstance(kwargs["clip_range"], float):
+        raise ValueError(f"suite {suite!r} has a clip schedule; choose one of: base, pybullet")
+    policy = kwargs["policy_kwargs"]
+    return {
+        "num_envs": envs,
+        "num_steps": kwargs["n_steps"],
+        "num_minibatches": kwargs["n_steps"] * envs // kwargs["batch_size"],
+        "num_epochs": kwargs["n_epochs"],
+        "learning_rate": kwargs["learning_rate"],
+        "gamma": kwargs["gamma"],
+        "gae_lambda": kwargs["gae_lambda"],
+        "clip_eps": kwargs["clip_range"],
+        "ent_coef": kwargs["ent_coef"],
+        "vf_coef": 0.5,
+        "max_grad_norm": kwargs["max_grad_norm"],
+        "norm_obs": tab.norm_obs,
+        "norm_reward": tab.norm_reward,
+        "hidden": tuple(policy["net_arch"]["pi"]),
+        "log_std_init": policy["log_std_init"],
+    }
+
+
+@dataclass
+class ManyRuns:
+    """The evaluations of every (noise, seed) lane of one compiled program.
+
+    :param noises: the noise kinds, in lane order of axis 0
+    :param seeds: the seeds, axis 1
+    :param evaluations: `Evaluation` of numpy arrays (n_noises, n_seeds, n_evals)
+    :param compile_seconds: time to trace and compile
+    :param run_seconds: time to run the compiled program
+    :param timesteps: environment steps per lane actually trained (whole rollouts)
+    :param settings: the NoisyPPO settings used
+    """
+
+    noises: tuple[str, ...]
+    seeds: tuple[int, ...]
+    evaluations: Evaluation
+    compile_seconds: float
+    run_seconds: float
+    timesteps: int
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def final_returns(self) -> np.ndarray:
+        """Return the last deterministic evaluation return of each lane, (n_noises, n_seeds)."""
+        return np.asarray(self.evaluations.return_mean)[..., -1]
+
+    def steps_per_second(self) -> float:
+        """Return training environment steps per second over all lanes (compile excluded)."""
+        return self.timesteps * len(self.noises) * len(self.seeds) / self.run_seconds
+
+
+def build_algorithm(
+    env_id: str,
+    noises: Sequence[str],
+    timesteps: int,
+    eval_every: int,
+    eval_episodes: int = 10,
+    suite: str = "base",
+    samples: SampleReading = DEFAULT_SAMPLE_READING,
+    n_envs: int | None = None,
+    noise_overrides: dict[str, dict[str, Any]] | None = None,
+) -> tuple[NoisyPPO, dict[str, Any]]:
+    """Return the NoisyPPO of a preset, with one noise branch per kind, and its settings.
+
+    :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
+    :param noises: noise kinds; each takes the preset's parameters (Perlin's k_speed) unless
+        `noise_overrides` gives its own
+    :param timesteps: training steps per agent (rounded up to whole evaluation periods)
+    :param eval_every: steps between evaluations (rounded up to whole rollouts)
+    :param eval_episodes: episodes per evaluation
+    :param suite: the preset's suite or table
+    :param samples: the reading of n_steps
+    :param n_envs: parallel envs per agent
+    :param noise_overrides: per kind, parameters replacing the preset's
+    """
+    env, env_params = make_jax_env(env_id)
+    settings = ppo_settings(suite, samples, n_envs)
+    n_dims = int(env.action_space(env_params).shape[0])
+    overrides = noise_overrides or {}
+    branches = tuple(
+        make_jax_noise(kind, n_dims, **overrides.get(kind, noise_kwargs(suite, kind)))
+        for kind in noises
+    )
+    rollout = settings["num_envs"] * settings["num_steps"]
+    eval_freq = rollout * max(1, math.ceil(eval_every / rollout))
+    algo = NoisyPPO.create(
+        env=env,
+        env_params=env_params,
+        total_timesteps=int(timesteps),
+        eval_freq=eval_freq,
+        noise=NoiseSwitch(branches),
+        eval_episodes=eval_episodes,
+        **settings,
+    )
+    return algo.replace(eval_callback=evaluate), {**settings, "eval_freq": eval_freq}
+
+
+def train_many(
+    env_id: str,
+    noises: Sequence[str],
+    seeds: Sequence[int],
+    timesteps: int,
+    eval_every: int = 10_000,
+    **kwargs: Any,
+) -> ManyRuns:
+    """Train one agent per (noise, seed), all lanes vmapped in one jitted program.
+
+    :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
+    :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`)
+    :param seeds: integer seeds; lane (noise, seed) uses PRNGKey(seed), so a seed gives the
+        same numbers whichever other lanes run beside it (up to float reassociation)
+    :param timesteps: training steps per agent
+    :param eval_every: steps between evaluations
+    :param kwargs: further arguments of `build_algorithm`
+    :return: the evaluations of every lane, and the compile and run times
+    """
+    algo, settings = build_algorithm(env_id, noises, timesteps, eval_every, **kwargs)
+    keys = jnp.stack([jax.random.key_data(jax.random.key(int(s))) for s in seeds])
+    lane_keys = jnp.broadcast_to(keys, (len(noises), *keys.shape))
+    index = jnp.broadcast_to(jnp.arange(len(noises))[:, None], (len(noises), len(seeds)))
+
+    def lane(key_data: jax.Array, noise_index: jax.Array) -> Evaluation:
+        return algo.train_lane(jax.random.wrap_key_data(key_data), noise_index)[1]
+
+    program = jax.jit(jax.vmap(jax.vmap(lane)))
+    start = time.perf_counter()
+    compiled = program.lower(lane_keys, index).compile()
+    compiled_at = time.perf_counter()
+    evaluations = jax.block_until_ready(compiled(lane_keys, index))
+    finished = time.perf_counter()
+    n_evals = math.ceil(algo.total_timesteps / algo.eval_freq)
+    return ManyRuns(
+        tuple(noises),
+        tuple(int(s) for s in seeds),
+        Evaluation(*(np.asarray(x) for x in evaluations)),
+        compiled_at - start,
+        finished - compiled_at,
+        n_evals * settings["eval_freq"],
+        settings,
+    )

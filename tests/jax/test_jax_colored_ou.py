@@ -1,0 +1,59 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from perlin_rl.jax import NoiseSwitch, make_jax_noise
+
+
+def _run(kind: str, n_envs: int, steps: int, every: int, **params: object) -> np.ndarray:
+    noise = make_jax_noise(kind, 2, **params)
+
+    def step(state: object, t: jax.Array) -> tuple[object, jax.Array]:
+        eps, state = noise.sample(state)
+        return noise.reset(state, jnp.full(n_envs, t % every == every - 1)), eps
+
+    _, eps = jax.jit(lambda s: jax.lax.scan(step, s, jnp.arange(steps)))(
+        noise.init(jax.random.key(0), n_envs)
+    )
+    return np.asarray(eps)
+
+
+@pytest.mark.parametrize(
+    ("kind", "params", "lag1"),
+    [("pink", {"seq_len": 200}, 0.6), ("halfbeta", {"seq_len": 200}, 0.2), ("ou", {}, 0.99)],
+)
+def test_unit_variance_and_correlation(kind: str, params: dict, lag1: float) -> None:
+    # 200 envs x 2 dims x 300 steps in 4000 episodes of 30 steps (OU's are nearly constant,
+    # so the std of the mean square is about sqrt(2 / 4000) = 0.022): 3.5 sigma bounds.
+    x = _run(kind, 200, 300, 30, **params)
+    assert abs(x.mean()) < 0.06
+    assert abs(np.mean(x**2) - 1) < 0.08
+    within = np.arange(299) % 30 != 29  # pairs of steps of one episode
+    r = np.mean((x[1:] * x[:-1])[within])
+    assert r > lag1
+
+
+def test_ou_restart_redraws_only_ended_envs() -> None:
+    noise = make_jax_noise("ou", 3)
+    state = noise.init(jax.random.key(1), 4)
+    done = jnp.array([True, False, True, False])
+    after = noise.reset(state, done)
+    assert np.array_equal(np.any(np.asarray(after.x) != np.asarray(state.x), axis=1), done)
+
+
+def test_switch_gives_each_lane_its_own_noise() -> None:
+    branches = (make_jax_noise("perlin", 2), make_jax_noise("white", 2))
+    switch = NoiseSwitch(branches)
+
+    def lane(index: jax.Array) -> jax.Array:
+        state = switch.init(jax.random.key(5), 3, index)
+        first, state = switch.sample(state)
+        second, _ = switch.sample(state)
+        return jnp.stack([first, second])
+
+    out = np.asarray(jax.jit(jax.vmap(lane))(jnp.arange(2)))
+    key = jax.random.split(jax.random.key(5), 2)
+    for i, noise in enumerate(branches):
+        expected, _ = jax.jit(lambda k, n=noise: n.sample(n.init(k, 3)))(key[i])
+        np.testing.assert_array_equal(out[i, 0], np.asarray(expected))

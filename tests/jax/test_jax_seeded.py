@@ -1,0 +1,92 @@
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from perlin_rl.jax import U64, make_jax_noise
+from perlin_rl.jax.perlin import line_position, line_values
+from perlin_rl.jax.seeded import SeededState
+from perlin_rl.noise import make_noise
+from perlin_rl.noise.lines import line_values as numpy_line_values
+
+KINDS = [
+    ("perlin", {"k_speed": 0.33}),
+    ("perlin", {"k_speed": 0.05, "normalize": "quantile"}),
+    ("harmonic_perlin", {"octaves": 3, "k_speed": 0.1}),
+    ("dirty_perlin", {"dirty_ratio": 1 / 3}),
+]
+
+
+@pytest.mark.parametrize("k_speed", [0.33, 0.05, 0.1, 1 / 3])
+def test_line_position_is_the_float64_one(k_speed: float) -> None:
+    steps = np.arange(0, 60_000, 7)
+    column, fraction = line_position(jnp.asarray(steps, jnp.int32), k_speed)
+    x = steps * k_speed
+    np.testing.assert_allclose(np.asarray(column) + np.asarray(fraction), x, rtol=0, atol=1e-6)
+    assert np.all((np.asarray(fraction) >= 0) & (np.asarray(fraction) < 1))
+
+
+def test_raw_lines_match_numpy_far_into_an_episode() -> None:
+    rng = np.random.default_rng(0)
+    seeds = rng.integers(0, 2**64, size=5, dtype=np.uint64)
+    start = rng.integers(0, 20_000, size=5)
+    expected = numpy_line_values(seeds, start, 1000, 0.33, math.pi % 1, 4)
+    steps = start[None, :] + np.arange(1000)[:, None]
+    lane_seeds = U64.from_numpy(np.broadcast_to(seeds, steps.shape).copy())
+    values = jax.jit(line_values, static_argnums=(2, 3, 4))
+    got = values(lane_seeds, jnp.asarray(steps, jnp.int32), 0.33, math.pi % 1, 4)
+    np.testing.assert_allclose(np.asarray(got), expected, rtol=0, atol=2e-6)
+
+
+def _state(proc: object) -> SeededState:
+    saved = proc.state_dict()
+    return SeededState(
+        jax.random.key(0),
+        U64.from_numpy(saved["episode_seeds"]),
+        jnp.asarray(saved["steps"], jnp.int32),
+    )
+
+
+@pytest.mark.parametrize(("kind", "params"), KINDS)
+def test_same_episode_seeds_give_numpy_values_with_restarts(kind: str, params: dict) -> None:
+    n_envs, n_dims = 3, 2
+    proc = make_noise(kind, (n_envs, n_dims), seed=7, **params)
+    noise = make_jax_noise(kind, n_dims, **params)
+    sample, reset = jax.jit(noise.sample), jax.jit(noise.reset)
+    state = _state(proc)
+    ends = {40: [0], 95: [1, 2], 130: [0, 2]}
+    for t in range(200):
+        eps, state = sample(state)
+        np.testing.assert_allclose(np.asarray(eps), proc.sample(), rtol=0, atol=2e-5)
+        if t in ends:
+            done = np.zeros(n_envs, bool)
+            done[ends[t]] = True
+            before = state
+            state = reset(state, jnp.asarray(done))
+            # The restart is a pure function of the done flags: ended envs at step 0 with
+            # new seeds, the others untouched.
+            assert np.array_equal(np.asarray(state.steps), np.where(done, 0, before.steps))
+            changed = state.seeds.to_numpy() != before.seeds.to_numpy()
+            assert np.array_equal(changed.any(axis=1), done)
+            proc.reset(ends[t])
+            state = _state(proc)
+
+
+def test_white_is_iid_standard_normal() -> None:
+    noise = make_jax_noise("white", 4)
+    state = noise.init(jax.random.key(3), 500)
+    _, eps = jax.jit(lambda s: jax.lax.scan(lambda s, _: noise.sample(s)[::-1], s, None, 40))(state)
+    x = np.asarray(eps)  # 80,000 values: the std of the mean is 0.0035
+    assert abs(x.mean()) < 0.02 and abs(x.std() - 1) < 0.02
+    assert abs(np.corrcoef(x[1:].ravel(), x[:-1].ravel())[0, 1]) < 0.02
+
+
+def test_bad_parameters_are_rejected_with_the_allowed_ones() -> None:
+    with pytest.raises(ValueError, match="choose one of"):
+        make_jax_noise("perlinn", 2)
+    with pytest.raises(ValueError, match="it accepts: k_speed, k_offset, normalize"):
+        make_jax_noise("perlin", 2, beta=1.0)
+    with pytest.raises(ValueError, match="k_speed must not be an integer"):
+        make_jax_noise("perlin", 2, k_speed=1.0)
