@@ -81,7 +81,8 @@ def _run_train(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config import import_quietly
 
     import_quietly()
-    from perlin_rl.experiments.config import RunConfig, merge, parse_assignments, validate
+    from perlin_rl.experiments.config import RunConfig, merge
+    from perlin_rl.experiments.config_parsing import parse_assignments, validate
     from perlin_rl.experiments.sweep import train
 
     flags = {"env": args.env, "noise": {"kind": args.noise}, "seed": args.seed}
@@ -130,7 +131,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config import import_quietly
 
     import_quietly()
-    from perlin_rl.experiments.config import build_sweep_config
+    from perlin_rl.experiments.config_parsing import build_sweep_config
     from perlin_rl.experiments.sweep import run_sweep
 
     noises = None if args.noises is None else [n.strip() for n in args.noises.split(",")]

@@ -5,7 +5,8 @@ import pytest
 import sweep_fakes
 
 from perlin_rl.experiments.backends import check_ray_address
-from perlin_rl.experiments.config import SweepConfig, validate
+from perlin_rl.experiments.config import SweepConfig
+from perlin_rl.experiments.config_parsing import validate
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.experiments.sweep import run_sweep
 

@@ -1,13 +1,7 @@
 import pytest
 
-from perlin_rl.experiments.config import (
-    RunConfig,
-    SweepConfig,
-    build_sweep_config,
-    config_hash,
-    parse_assignments,
-    validate,
-)
+from perlin_rl.experiments.config import RunConfig, SweepConfig, config_hash
+from perlin_rl.experiments.config_parsing import build_sweep_config, parse_assignments, validate
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
 

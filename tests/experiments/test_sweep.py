@@ -12,7 +12,8 @@ import pytest
 import sweep_fakes
 from _sweep_driver import CONFIG as DRIVER_CONFIG
 
-from perlin_rl.experiments.config import SweepConfig, validate
+from perlin_rl.experiments.config import SweepConfig
+from perlin_rl.experiments.config_parsing import validate
 from perlin_rl.experiments.store import EvalRecord, ResultsStore
 from perlin_rl.experiments.sweep import plan, run_sweep
 
@@ -127,7 +128,9 @@ def test_plan_returns_interrupted_runs_and_failed_ones_on_request(tmp_path):
 
 
 def _start_driver(out: Path, seconds: float) -> subprocess.Popen:
-    env = {**os.environ, "FAKE_RUN_SECONDS": str(seconds), "PYTHONPATH": str(HERE)}
+    # Keep the caller's PYTHONPATH so the driver imports the same perlin_rl as the tests.
+    path = os.pathsep.join(filter(None, [str(HERE), os.environ.get("PYTHONPATH")]))
+    env = {**os.environ, "FAKE_RUN_SECONDS": str(seconds), "PYTHONPATH": path}
     return subprocess.Popen(
         [sys.executable, str(HERE / "_sweep_driver.py"), str(out)],
         env=env,

@@ -1,0 +1,120 @@
+"""Reading configs: YAML files, `--set key=value` overrides, and one-line validation errors.
+
+The models themselves live in `config`; this module turns user input into them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from perlin_rl.experiments.config import NoiseSpec, RunSettings, SweepConfig, merge, ppo_arguments
+
+ModelT = TypeVar("ModelT", bound=RunSettings)
+
+
+def parse_assignments(assignments: Sequence[str]) -> dict[str, Any]:
+    """Parse `--set key=value` assignments into a nested dict.
+
+    Dotted keys nest (`algo_kwargs.n_steps=64`); values are YAML (`64` is an int, `[64, 64]`
+    a list, `true` a bool, anything else a string).
+
+    :param assignments: the `key=value` strings
+    :return: the nested dict of the values
+    """
+    result: dict[str, Any] = {}
+    for assignment in assignments:
+        key, sep, text = assignment.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set expects key=value, got {assignment!r}")
+        try:
+            value = yaml.safe_load(text) if text.strip() else ""
+        except yaml.YAMLError:
+            raise ValueError(f"--set {key}: cannot parse value {text!r}") from None
+        *parents, leaf = key.strip().split(".")
+        node = result
+        for parent in parents:
+            node = node.setdefault(parent, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"--set {key}: {parent!r} is set to a value and a mapping")
+        node[leaf] = value
+    return result
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a config mapping from a YAML file.
+
+    :param path: the file
+    :return: its top-level mapping (empty for an empty file)
+    """
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text()) or {}
+    except OSError as error:
+        raise ValueError(f"cannot read config {str(path)!r}: {error.strerror}") from None
+    except yaml.YAMLError as error:
+        first = str(error).splitlines()[0]
+        raise ValueError(f"config {str(path)!r} is not valid YAML: {first}") from None
+    if not isinstance(document, dict):
+        raise ValueError(f"config {str(path)!r} must hold a mapping, got {type(document).__name__}")
+    return document
+
+
+def build_sweep_config(
+    file: str | Path | None = None,
+    values: Mapping[str, Any] | None = None,
+    assignments: Sequence[str] = (),
+) -> SweepConfig:
+    """Build a sweep config from a YAML file, then command-line values, then `--set`.
+
+    :param file: a YAML file of SweepConfig fields, or None
+    :param values: fields given by command-line flags (None values are ignored)
+    :param assignments: `key=value` overrides, applied last
+    :return: the validated config
+    """
+    raw = load_yaml(file) if file is not None else {}
+    raw = merge(raw, {key: value for key, value in (values or {}).items() if value is not None})
+    raw = merge(raw, parse_assignments(assignments))
+    return validate(SweepConfig, raw)
+
+
+def validate(model: type[ModelT], raw: Mapping[str, Any]) -> ModelT:
+    """Validate a raw mapping into a config model, with one-line errors.
+
+    :param model: SweepConfig or RunConfig
+    :param raw: the fields
+    :return: the model
+    :raises ValueError: naming the bad key and the allowed ones, or the bad value
+    """
+    try:
+        return model.model_validate(dict(raw))
+    except ValidationError as error:
+        raise ValueError(_describe(model, error)) from None
+
+
+def _describe(model: type[BaseModel], error: ValidationError) -> str:
+    first = error.errors()[0]
+    loc = ".".join(str(part) for part in first["loc"])
+    if first["type"] == "extra_forbidden":
+        allowed = _fields_at(model, first["loc"][:-1])
+        hint = ""
+        if len(first["loc"]) == 1 and first["loc"][0] in ppo_arguments():
+            hint = f" (PPO arguments go under algo_kwargs, e.g. algo_kwargs.{loc})"
+        return f"unknown config key {loc!r}; choose one of: {', '.join(allowed)}{hint}"
+    message = first["msg"].removeprefix("Value error, ")
+    if first["type"] == "missing":
+        return f"missing config key {loc!r}"
+    if first["type"] == "value_error":
+        return message if not loc else f"{loc}: {message}"
+    return f"bad value {first.get('input')!r} for config key {loc!r}: {message}"
+
+
+def _fields_at(model: type[BaseModel], loc: Sequence[str | int]) -> list[str]:
+    # Only the noise arms nest a model; any other location is a top-level field.
+    if loc and loc[0] == "noises":
+        return list(NoiseSpec.model_fields)
+    return list(model.model_fields)
