@@ -71,53 +71,51 @@ def main() -> None:
     load_before = os.getloadavg()
     rows = []
     sb3 = [sb3_rate(seed, args.rollouts) for seed in range(args.repeats)]
-    best_wall, best_cpu = max(r[0] for r in sb3), max(r[1] for r in sb3)
-    rows.append(("SB3 PPO, 1 run", 1, best_wall, best_cpu, None))
-    sb3_aggregate = cores * best_cpu
-    rows.append(
-        (f"SB3 PPO, {cores} runs on {cores} cores (ideal)", cores, sb3_aggregate, None, None)
-    )
+    sb3_wall, sb3_cpu = max(r[0] for r in sb3), max(r[1] for r in sb3)
+    rows.append(("SB3 PPO, 1 run", 1, sb3_wall, sb3_cpu, None))
     for n_seeds in (int(s) for s in args.seeds.split(",")):
         steps = args.rollouts * ROLLOUT
-        cpu = time.process_time()
         runs = train_many(
             ENV, ["perlin"], list(range(n_seeds)), steps, eval_every=steps, eval_episodes=2
         )
-        cpu = time.process_time() - cpu
         total = runs.timesteps * n_seeds
+        cpu_rate = total / runs.run_cpu_seconds
         rows.append(
             (
                 f"JAX, {n_seeds} seeds vmapped",
                 n_seeds,
                 runs.steps_per_second(),
-                None,
+                cpu_rate,
                 runs.compile_seconds,
             )
         )
         print(
-            f"({n_seeds} seeds: {total} steps, run {runs.run_seconds:.1f} s, process CPU "
-            f"{cpu:.0f} s incl. compile)",
+            f"({n_seeds} seeds: {total} steps, run {runs.run_seconds:.1f} s wall, "
+            f"{runs.run_cpu_seconds:.1f} s CPU; compile {runs.compile_seconds:.0f} s)",
             flush=True,
         )
     load_after = os.getloadavg()
     print(f"Machine: {machine()}")
     print(f"Load average (1, 5, 15 min) before: {load_before}, after: {load_after}")
     print(
-        f"{args.rollouts} PPO iterations ({args.rollouts * ROLLOUT} env steps) per seed; "
-        f"SB3 best of {args.repeats}\n"
+        f"{args.rollouts} PPO iterations ({args.rollouts * ROLLOUT} env steps) per seed; SB3 "
+        f"best of {args.repeats}. SB3's aggregate over the {cores} cores is at best {cores} "
+        f"runs x its CPU-time rate = {cores * sb3_cpu:.0f} steps/s; the JAX program uses "
+        "every core itself, so its CPU-time rate x cores is its aggregate on an idle machine.\n"
     )
     print(
-        "| trainer | seeds | aggregate steps/s, wall | steps/s, CPU time | x SB3 ideal "
-        "aggregate | compile s |"
+        "| trainer | seeds | steps/s, wall | steps/s per CPU second | x SB3, per CPU second "
+        "| x SB3's ideal aggregate, wall | compile s |"
     )
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     for name, seeds, wall, cpu, compile_s in rows:
         cells = [
             name,
             str(seeds),
             f"{wall:.0f}",
-            "" if cpu is None else f"{cpu:.0f}",
-            f"{wall / sb3_aggregate:.1f}",
+            f"{cpu:.0f}",
+            f"{cpu / sb3_cpu:.1f}",
+            f"{wall / (cores * sb3_cpu):.1f}",
             "" if compile_s is None else f"{compile_s:.0f}",
         ]
         print("| " + " | ".join(cells) + " |")

@@ -143,6 +143,10 @@ def _run_sweep(args: argparse.Namespace) -> int:
         "timesteps": args.timesteps,
     }
     config = build_sweep_config(args.config, values, args.set)
+    if args.backend == "jax":
+        from perlin_rl.experiments.jax_engine import run_jax_sweep
+
+        return _finish(run_jax_sweep(config, args.out), args.out)
     try:
         summary = run_sweep(
             config,
@@ -177,7 +181,12 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--timesteps", type=int, help="training steps per run")
     parser.add_argument("--config", help="YAML file of the sweep config")
     _add_set_option(parser)
-    parser.add_argument("--backend", default="local", help="local (process pool, default) or ray")
+    parser.add_argument(
+        "--backend",
+        default="local",
+        help="local (process pool, default), ray, or jax (each env's seeds and noises vmapped "
+        "in one program; needs perlin-rl[jax])",
+    )
     parser.add_argument("--workers", type=int, help="runs at once (default: CPU count)")
     parser.add_argument(
         "--ray-address", help="address of a running Ray cluster (default: start a local Ray)"

@@ -1,7 +1,16 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from perlin_rl.jax.ppo.trainer import ppo_settings, train_many
+from perlin_rl.experiments.config import SweepConfig
+from perlin_rl.experiments.jax_engine import lane_records, run_jax_sweep
+from perlin_rl.experiments.report import write_report
+from perlin_rl.experiments.store import ResultsStore
+from perlin_rl.jax.ppo.evaluation import Evaluation
+from perlin_rl.jax.ppo.trainer import ppo_settings
+
+ENV = "MountainCarContinuous-v0"
 
 
 def test_settings_are_table_1_under_both_readings() -> None:
@@ -13,26 +22,67 @@ def test_settings_are_table_1_under_both_readings() -> None:
     assert total["norm_obs"] and total["norm_reward"] and total["log_std_init"] == 0.0
 
 
+def test_train_records_are_the_differences_of_the_running_totals() -> None:
+    arrays = {name: np.zeros((1, 1, 3)) for name in Evaluation._fields}
+    arrays["timestep"][:] = [0, 2048, 4096]
+    arrays["train_episodes"][:] = [0, 2, 2]
+    arrays["train_return_sum"][:] = [0, 50, 50]
+    arrays["train_successes"][:] = [0, 1, 1]
+    arrays["train_jerk_sum"][:] = [0, 10, 30]
+    arrays["train_jerk_count"][:] = [0, 100, 200]
+    records = lane_records(Evaluation(**arrays), 0, 0, eval_episodes=5)
+    evals = [r for r in records if r.kind == "eval"]
+    train = [r for r in records if r.kind == "train"]
+    assert [r.timestep for r in evals] == [0, 2048, 4096] and evals[0].episodes == 5
+    assert (train[0].return_mean, train[0].success_rate, train[0].msj) == (25.0, 0.5, 0.1)
+    # No episode ended in the second period: no return, but the jerk of its steps.
+    assert train[1].return_mean is None and train[1].episodes == 0 and train[1].msj == 0.2
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"envs": ["Pendulum-v1"]}, "no JAX version; choose one of: MountainCarContinuous-v0"),
+        ({"noises": ["gsde"]}, "noise 'gsde' has no JAX version; choose one of: white"),
+        ({"algo_kwargs": {"n_epochs": 3}}, "choose the local or ray backend"),
+    ],
+)
+def test_what_the_engine_cannot_run_is_refused(tmp_path: Path, change: dict, message: str) -> None:
+    config = SweepConfig(**{"envs": [ENV], "noises": ["perlin"], "seeds": 1, **change})
+    with pytest.raises(ValueError, match=message):
+        run_jax_sweep(config, tmp_path)
+
+
 @pytest.mark.slow
-def test_two_seeds_by_two_noises_train_in_one_program() -> None:
-    runs = train_many(
-        "MountainCarContinuous-v0",
-        ["perlin", "white"],
-        [0, 1],
-        4096,
+def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: Path) -> None:
+    config = SweepConfig(
+        envs=[ENV],
+        noises=["perlin", "white"],
+        seeds=2,
+        timesteps=4096,
         eval_every=2048,
         eval_episodes=2,
     )
-    ev = runs.evaluations
-    # One evaluation at step 0 and one per 2048 steps, for each of the 2 x 2 lanes.
-    assert ev.return_mean.shape == (2, 2, 3)
-    np.testing.assert_array_equal(ev.timestep[0, 0], [0, 2048, 4096])
-    assert runs.timesteps == 4096
-    # Untrained policies: the same seed starts from the same networks under both noises.
-    np.testing.assert_allclose(ev.return_mean[0, :, 0], ev.return_mean[1, :, 0], rtol=1e-5)
-    # Episodes last at most 999 steps: 1024 steps of each of 4 envs end at least 4.
-    assert np.all(ev.train_episodes[..., -1] >= 4)
-    # Perlin's executed actions are far smoother than white's (MSJ about 2 std^2 for white).
-    assert np.all(ev.msj[0, :, 0] < 0.5 * ev.msj[1, :, 0])
-    assert np.all(ev.train_jerk_sum[0, :, -1] / ev.train_jerk_count[0, :, -1] < 0.3)
-    assert np.all(np.isfinite(ev.return_mean)) and np.all(ev.success_rate <= 1)
+    summary = run_jax_sweep(config, tmp_path)
+    assert (summary.complete, summary.total) == (4, 4)
+    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
+        assert store.get_meta("engine") == "jax"
+        rows = {(r["run_id"], r["kind"], r["timestep"]): r for r in store.records()}
+    run = {
+        (noise, seed): f"{ENV}:{noise}:{seed}" for noise in ("perlin", "white") for seed in (0, 1)
+    }
+    # One evaluation at 0 and one per 2048 steps; a train record per period.
+    assert {k[2] for k in rows if k[0] == run["perlin", 0] and k[1] == "eval"} == {0, 2048, 4096}
+    for seed in (0, 1):
+        start = [rows[run[noise, seed], "eval", 0] for noise in ("perlin", "white")]
+        # The same seed starts from the same networks under both noises.
+        assert start[0]["return_mean"] == pytest.approx(start[1]["return_mean"], rel=1e-5)
+        # Perlin's executed actions are far smoother than white's (about 2 std^2).
+        assert start[0]["msj"] < 0.5 * start[1]["msj"]
+        # Episodes last at most 999 steps: 1024 steps of each of 4 envs end at least 4.
+        train = rows[run["perlin", seed], "train", 4096]
+        assert train["episodes"] + rows[run["perlin", seed], "train", 2048]["episodes"] >= 4
+        assert train["msj"] < 0.3
+    assert write_report(tmp_path, reps=50).is_file()
+    # A resumed sweep has nothing left to do.
+    assert run_jax_sweep(config, tmp_path).complete == 4

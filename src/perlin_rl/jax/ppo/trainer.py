@@ -72,6 +72,7 @@ class ManyRuns:
     :param evaluations: `Evaluation` of numpy arrays (n_noises, n_seeds, n_evals)
     :param compile_seconds: time to trace and compile
     :param run_seconds: time to run the compiled program
+    :param run_cpu_seconds: CPU time of this process (all its threads) while it ran
     :param timesteps: environment steps per lane actually trained (whole rollouts)
     :param settings: the NoisyPPO settings used
     """
@@ -81,6 +82,7 @@ class ManyRuns:
     evaluations: Evaluation
     compile_seconds: float
     run_seconds: float
+    run_cpu_seconds: float
     timesteps: int
     settings: dict[str, Any] = field(default_factory=dict)
 
@@ -102,28 +104,35 @@ def build_algorithm(
     suite: str = "base",
     samples: SampleReading = DEFAULT_SAMPLE_READING,
     n_envs: int | None = None,
-    noise_overrides: dict[str, dict[str, Any]] | None = None,
+    noise_params: Sequence[dict[str, Any]] | None = None,
+    normalize: bool | None = None,
 ) -> tuple[NoisyPPO, dict[str, Any]]:
     """Return the NoisyPPO of a preset, with one noise branch per kind, and its settings.
 
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
-    :param noises: noise kinds; each takes the preset's parameters (Perlin's k_speed) unless
-        `noise_overrides` gives its own
+    :param noises: noise kinds, one branch each (a kind may repeat with other parameters)
     :param timesteps: training steps per agent (rounded up to whole evaluation periods)
     :param eval_every: steps between evaluations (rounded up to whole rollouts)
     :param eval_episodes: episodes per evaluation
     :param suite: the preset's suite or table
     :param samples: the reading of n_steps
     :param n_envs: parallel envs per agent
-    :param noise_overrides: per kind, parameters replacing the preset's
+    :param noise_params: the parameters of each noise; None gives every noise the preset's
+        (Perlin's k_speed of the table)
+    :param normalize: VecNormalize of observations and rewards; None = the preset's
     """
     env, env_params = make_jax_env(env_id)
     settings = ppo_settings(suite, samples, n_envs)
+    if normalize is not None:
+        settings.update(norm_obs=normalize, norm_reward=normalize)
     n_dims = int(env.action_space(env_params).shape[0])
-    overrides = noise_overrides or {}
+    if noise_params is None:
+        noise_params = [noise_kwargs(suite, kind) for kind in noises]
+    if len(noise_params) != len(noises):
+        raise ValueError(f"{len(noise_params)} noise_params for {len(noises)} noises")
     branches = tuple(
-        make_jax_noise(kind, n_dims, **overrides.get(kind, noise_kwargs(suite, kind)))
-        for kind in noises
+        make_jax_noise(kind, n_dims, **params)
+        for kind, params in zip(noises, noise_params, strict=True)
     )
     rollout = settings["num_envs"] * settings["num_steps"]
     eval_freq = rollout * max(1, math.ceil(eval_every / rollout))
@@ -169,9 +178,9 @@ def train_many(
     program = jax.jit(jax.vmap(jax.vmap(lane)))
     start = time.perf_counter()
     compiled = program.lower(lane_keys, index).compile()
-    compiled_at = time.perf_counter()
+    compiled_at, cpu = time.perf_counter(), time.process_time()
     evaluations = jax.block_until_ready(compiled(lane_keys, index))
-    finished = time.perf_counter()
+    finished, cpu = time.perf_counter(), time.process_time() - cpu
     n_evals = math.ceil(algo.total_timesteps / algo.eval_freq)
     return ManyRuns(
         tuple(noises),
@@ -179,6 +188,7 @@ def train_many(
         Evaluation(*(np.asarray(x) for x in evaluations)),
         compiled_at - start,
         finished - compiled_at,
+        cpu,
         n_evals * settings["eval_freq"],
         settings,
     )

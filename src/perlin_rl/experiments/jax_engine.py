@@ -1,0 +1,153 @@
+"""The jax engine of a sweep: every noise and seed of an env trained in one vmapped program.
+
+It plans into the same results store as the SB3 backends and writes the same records, so
+`perlin-rl report` reads its runs unchanged; the store's meta names the engine.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from perlin_rl.experiments.config import RunConfig, SweepConfig
+from perlin_rl.experiments.store import EvalRecord, ResultsStore
+from perlin_rl.experiments.sweep import SweepSummary, _exclusive, _summary, plan
+
+ENGINE = "jax"
+
+
+def _value(x: float) -> float | None:
+    return None if not np.isfinite(x) else float(x)
+
+
+def lane_records(
+    evaluations: object, noise: int, seed: int, eval_episodes: int
+) -> list[EvalRecord]:
+    """Turn one lane's evaluations into the store's eval and train records.
+
+    Train records cover the period since the previous evaluation (their totals' differences).
+
+    :param evaluations: the `Evaluation` of `train_many`, arrays (noises, seeds, evals)
+    :param noise: the lane's noise index
+    :param seed: the lane's seed index
+    :param eval_episodes: the episodes of each evaluation (deterministic, and noisy)
+    """
+    ev = type(evaluations)(*(np.asarray(x)[noise, seed].astype(np.float64) for x in evaluations))
+    records = []
+    for k, step in enumerate(ev.timestep):
+        records.append(
+            EvalRecord(
+                int(step),
+                "eval",
+                float(ev.return_mean[k]),
+                float(ev.return_std[k]),
+                float(ev.stochastic_return_mean[k]),
+                float(ev.success_rate[k]),
+                float(ev.msj[k]),
+                eval_episodes,
+            )
+        )
+        if k == 0:
+            continue
+        episodes = ev.train_episodes[k] - ev.train_episodes[k - 1]
+        jerks = ev.train_jerk_count[k] - ev.train_jerk_count[k - 1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            returns = (ev.train_return_sum[k] - ev.train_return_sum[k - 1]) / episodes
+            success = (ev.train_successes[k] - ev.train_successes[k - 1]) / episodes
+            msj = (ev.train_jerk_sum[k] - ev.train_jerk_sum[k - 1]) / jerks
+        records.append(
+            EvalRecord(
+                int(step),
+                "train",
+                _value(returns),
+                None,
+                None,
+                _value(success),
+                _value(msj),
+                int(episodes),
+            )
+        )
+    return records
+
+
+def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
+    from perlin_rl.jax import JAX_NOISE_KINDS
+    from perlin_rl.jax.envs.mountain_car import JAX_ENV_IDS
+
+    if config.algo_kwargs:
+        raise ValueError(
+            f"the jax engine trains the suite preset; algo_kwargs {sorted(config.algo_kwargs)} "
+            "are SB3 arguments; choose the local or ray backend for them"
+        )
+    for run in runs:
+        if run.env not in JAX_ENV_IDS:
+            raise ValueError(
+                f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
+            )
+        if run.noise.kind not in JAX_NOISE_KINDS:
+            raise ValueError(
+                f"noise {run.noise.kind!r} has no JAX version; choose one of: "
+                f"{', '.join(JAX_NOISE_KINDS)}"
+            )
+
+
+def run_jax_sweep(config: SweepConfig, out: str | Path) -> SweepSummary:
+    """Run (or resume) a sweep with the jax engine: one compiled program per env.
+
+    :param config: the sweep (its PPO settings are the suite preset's)
+    :param out: the output dir of the store
+    :return: what the store holds afterwards
+    :raises ValueError: an env, noise or setting the engine cannot run, or a store made by
+        another engine
+    """
+    try:
+        from perlin_rl.jax.ppo.trainer import train_many
+    except ModuleNotFoundError as error:
+        raise ValueError(
+            f"the jax engine needs perlin-rl[jax] ({error}); install it, or choose one of: "
+            "local, ray"
+        ) from None
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with _exclusive(out), ResultsStore.in_dir(out) as store:
+        engine = store.get_meta("engine")
+        if engine not in (None, ENGINE) or (engine is None and store.counts()["complete"]):
+            raise ValueError(f"{str(out)!r} holds runs of another engine; use another --out")
+        _check(config.runs(), config)
+        todo = plan(store, config)
+        store.set_meta({"engine": ENGINE})
+        total = len(store.runs())
+        for env in dict.fromkeys(run.env for run in todo):
+            runs = [run for run in todo if run.env == env]
+            names = list(dict.fromkeys(run.noise.name for run in runs))
+            specs = {run.noise.name: run for run in runs}
+            seeds = sorted({run.seed for run in runs})
+            for run in runs:
+                store.start(run.run_id)
+            start = time.perf_counter()
+            result = train_many(
+                env,
+                [specs[name].noise.kind for name in names],
+                seeds,
+                config.timesteps,
+                eval_every=config.eval_every,
+                eval_episodes=config.eval_episodes,
+                suite=runs[0].suite,
+                samples=config.samples,
+                n_envs=config.n_envs,
+                noise_params=[specs[name].resolved_noise_kwargs() for name in names],
+                normalize=config.normalize,
+            )
+            wall = (time.perf_counter() - start) / (len(names) * len(seeds))
+            for run in runs:
+                records = lane_records(
+                    result.evaluations,
+                    names.index(run.noise.name),
+                    seeds.index(run.seed),
+                    config.eval_episodes,
+                )
+                store.complete(run.run_id, records, wall)
+        return _summary(store, total, {}, interrupted=False)
