@@ -4,7 +4,8 @@ PPO with Perlin noise on MountainCarContinuous-v0, the paper's base preset (appe
 "total" reading: 4 envs x 512 steps per rollout), side by side in one process: SB3 through
 ``make_model`` (one torch thread, one run at a time: its aggregate over the machine's cores is
 at best cores x its CPU-time rate), and ``perlin_rl.jax.ppo.train_many`` with 20 and 100 seeds
-vmapped in one compiled program (compile time apart; the run includes one evaluation at the
+vmapped (one compiled program of at most 50 lanes, called twice for 100: see
+``perlin_rl.jax.ppo.trainer.MAX_LANES``; compile time apart; the run includes one evaluation at the
 start and one at the end, 2 + 2 episodes per seed).
 Run: ``.venv/bin/python bench/jax_training.py [--seeds 20,100] [--rollouts 4] [--repeats 3]``.
 """

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from perlin_rl.envs.presets import (
@@ -148,15 +147,22 @@ def build_algorithm(
     return algo.replace(eval_callback=evaluate), {**settings, "eval_freq": eval_freq}
 
 
+# XLA's CPU runtime (jaxlib 0.10.2) hung, with every thread idle, on this program vmapped over
+# 100 lanes on the 2-core machine, while 40 and 64 lanes ran: larger lane counts run as several
+# calls of one compiled program of at most this many lanes.
+MAX_LANES = 50
+
+
 def train_many(
     env_id: str,
     noises: Sequence[str],
     seeds: Sequence[int],
     timesteps: int,
     eval_every: int = 10_000,
+    max_lanes: int = MAX_LANES,
     **kwargs: Any,
 ) -> ManyRuns:
-    """Train one agent per (noise, seed), all lanes vmapped in one jitted program.
+    """Train one agent per (noise, seed): the lanes vmapped in one jitted program.
 
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
     :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`)
@@ -164,28 +170,47 @@ def train_many(
         same numbers whichever other lanes run beside it (up to float reassociation)
     :param timesteps: training steps per agent
     :param eval_every: steps between evaluations
+    :param max_lanes: lanes per call of the compiled program; more lanes run as several calls
+        of the same program (the last one padded)
     :param kwargs: further arguments of `build_algorithm`
     :return: the evaluations of every lane, and the compile and run times
     """
     algo, settings = build_algorithm(env_id, noises, timesteps, eval_every, **kwargs)
-    keys = jnp.stack([jax.random.key_data(jax.random.key(int(s))) for s in seeds])
-    lane_keys = jnp.broadcast_to(keys, (len(noises), *keys.shape))
-    index = jnp.broadcast_to(jnp.arange(len(noises))[:, None], (len(noises), len(seeds)))
+    n_lanes = len(noises) * len(seeds)
+    seed_keys = np.stack([np.asarray(jax.random.key_data(jax.random.key(int(s)))) for s in seeds])
+    keys = np.tile(seed_keys, (len(noises), 1))
+    index = np.repeat(np.arange(len(noises), dtype=np.int32), len(seeds))
+    width = min(max_lanes, n_lanes)
+    calls = math.ceil(n_lanes / width)
+    pad = calls * width - n_lanes
+    keys = np.concatenate([keys, np.repeat(keys[-1:], pad, axis=0)])
+    index = np.concatenate([index, np.repeat(index[-1:], pad)])
 
     def lane(key_data: jax.Array, noise_index: jax.Array) -> Evaluation:
         return algo.train_lane(jax.random.wrap_key_data(key_data), noise_index)[1]
 
-    program = jax.jit(jax.vmap(jax.vmap(lane)))
     start = time.perf_counter()
-    compiled = program.lower(lane_keys, index).compile()
+    compiled = jax.jit(jax.vmap(lane)).lower(keys[:width], index[:width]).compile()
     compiled_at, cpu = time.perf_counter(), time.process_time()
-    evaluations = jax.block_until_ready(compiled(lane_keys, index))
+    parts = [
+        jax.block_until_ready(
+            compiled(keys[c * width : (c + 1) * width], index[c * width :][:width])
+        )
+        for c in range(calls)
+    ]
     finished, cpu = time.perf_counter(), time.process_time() - cpu
+    shape = (len(noises), len(seeds))
+    evaluations = Evaluation(
+        *(
+            np.concatenate([np.asarray(part[f]) for part in parts])[:n_lanes].reshape(*shape, -1)
+            for f in range(len(Evaluation._fields))
+        )
+    )
     n_evals = math.ceil(algo.total_timesteps / algo.eval_freq)
     return ManyRuns(
         tuple(noises),
         tuple(int(s) for s in seeds),
-        Evaluation(*(np.asarray(x) for x in evaluations)),
+        evaluations,
         compiled_at - start,
         finished - compiled_at,
         cpu,
