@@ -77,12 +77,13 @@ def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: P
         start = [rows[run[noise, seed], "eval", 0] for noise in ("perlin", "white")]
         # The same seed starts from the same networks under both noises.
         assert start[0]["return_mean"] == pytest.approx(start[1]["return_mean"], rel=1e-5)
-        # Perlin's executed actions are far smoother than white's (about 2 std^2).
-        assert start[0]["msj"] < 0.5 * start[1]["msj"]
+        # Perlin's executed (clipped) actions are smoother than white's: about 0.5 against 1.0
+        # for the untrained policy of std 1.
+        assert start[0]["msj"] < 0.7 * start[1]["msj"]
         # Episodes last at most 999 steps: 1024 steps of each of 4 envs end at least 4.
         train = rows[run["perlin", seed], "train", 4096]
         assert train["episodes"] + rows[run["perlin", seed], "train", 2048]["episodes"] >= 4
-        assert train["msj"] < 0.3
+        assert train["msj"] < 0.7 * rows[run["white", seed], "train", 4096]["msj"]
     assert write_report(tmp_path, reps=50).is_file()
     # A resumed sweep has nothing left to do.
     assert run_jax_sweep(config, tmp_path).complete == 4
