@@ -39,7 +39,7 @@ def test_registered_box_and_bad_arguments():
     assert env.spec.max_episode_steps == 1000
     _obs, info = env.reset(seed=0)
     np.testing.assert_array_equal(info["position"], [0.0, 0.0])
-    with pytest.raises(ValueError, match=r"unknown actions_are 'jerk'.*velocity, acceleration"):
+    with pytest.raises(ValueError, match=r"unknown actions_are 'jerk'.*acceleration, velocity"):
         ExplorationBox(actions_are="jerk")
     with pytest.raises(ValueError, match="inside the box"):
         ExplorationBox().reset(options={"position": (2.0, 0.0)})

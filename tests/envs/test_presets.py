@@ -70,8 +70,9 @@ def test_normalization_and_bad_names():
         assert normalization(suite) == {"norm_obs": True, "norm_reward": True, "gamma": 0.99}
     with pytest.raises(ValueError, match=r"unknown suite 'atari'.*pybullet"):
         preset("atari")
-    with pytest.raises(ValueError, match=r"unknown noise 'perlinn'.*gsde"):
-        preset("base", "perlinn")
+    # The tables know only gSDE's column and Perlin's k_speed; the noise layer checks names.
+    assert preset("base", "ou") == preset("base", "white") != preset("base", "gsde")
+    assert noise_kwargs("base", "ou") == {}
 
 
 def test_sb3_ppo_takes_the_preset():

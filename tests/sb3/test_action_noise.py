@@ -35,17 +35,6 @@ def test_td3_resets_each_env_stream_at_its_episode_end():
     assert spy.resets == expected
 
 
-def test_env_count_mismatch_is_a_value_error_at_learn():
-    model = TD3(
-        "MlpPolicy",
-        pendulum_vec([5, 5]),
-        action_noise=ProcessActionNoise(make_noise("white", (3, 1), seed=0)),
-        learning_starts=1000,
-    )
-    with pytest.raises(ValueError, match=r"3 env streams but the training env has 2 envs"):
-        model.learn(10)
-
-
 @pytest.mark.parametrize(
     ("sigma", "message"),
     [(0.0, "finite and > 0"), (np.inf, "finite and > 0"), ([0.1, 0.2, 0.3], "one value per")],

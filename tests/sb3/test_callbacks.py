@@ -1,9 +1,18 @@
+"""ExplorationLogCallback: the MSJ and the std it logs, for noisy, gSDE, TD3 and plain models."""
+
 import numpy as np
 import pytest
 from stable_baselines3 import PPO, TD3
 
 from perlin_rl.noise import make_noise
-from perlin_rl.sb3 import MSJ_KEY, STD_KEY, ProcessActionNoise, exploration_std, make_model
+from perlin_rl.sb3 import (
+    MSJ_KEY,
+    STD_KEY,
+    ExplorationLogCallback,
+    ProcessActionNoise,
+    exploration_std,
+    make_model,
+)
 
 from .helpers import pendulum_vec
 
@@ -29,7 +38,7 @@ def test_ppo_logs_the_msj_of_the_last_rollout_and_the_policy_std(capture):
         policy_kwargs={"log_std_init": -0.5},
     )
     model.set_logger(logger)
-    model.learn(64)
+    model.learn(64, callback=ExplorationLogCallback())
     # train() flattened the actions env-major, (n_envs * n_steps, dim); episode_starts it keeps.
     actions = model.rollout_buffer.actions.reshape(2, 32, 1).transpose(1, 0, 2)
     starts = model.rollout_buffer.episode_starts
@@ -53,7 +62,7 @@ def test_smooth_perlin_has_far_lower_msj_than_white_at_the_same_std(capture):
             n_epochs=1,
         )
         model.set_logger(logger)
-        model.learn(512)
+        model.learn(512, callback=ExplorationLogCallback())
         msj[noise] = writer.values(MSJ_KEY)[-1]
     # White eps of unit std: each jerk^2 is (e_t - e_{t-1})^2 with mean 2 and sd 2*sqrt(2); the
     # mean of 2 x 255 such (lag-1 correlated) values has a standard error below 0.2, so white is
@@ -68,12 +77,12 @@ def test_td3_logs_sigma_as_the_std(capture):
     noise = ProcessActionNoise(make_noise("perlin", (2, 1), seed=0), sigma=0.3)
     model = TD3("MlpPolicy", pendulum_vec([5, 5]), action_noise=noise, learning_starts=1000)
     model.set_logger(logger)
-    model.learn(2 * 10, log_interval=1)
+    model.learn(2 * 10, log_interval=1, callback=ExplorationLogCallback())
     assert writer.values(STD_KEY) and np.allclose(writer.values(STD_KEY), 0.3)
     assert writer.values(MSJ_KEY) and all(v > 0 for v in writer.values(MSJ_KEY))
 
 
-def test_gsde_from_make_model_logs_smoothness(capture):
+def test_gsde_from_make_model_logs_smoothness_and_without_the_callback_nothing(capture):
     logger, writer = capture
     model = make_model(
         "PPO",
@@ -86,9 +95,11 @@ def test_gsde_from_make_model_logs_smoothness(capture):
         n_epochs=1,
     )
     model.set_logger(logger)
-    model.learn(32)
+    model.learn(32, callback=[ExplorationLogCallback()])
     assert model.use_sde and model.sde_sample_freq == 4
     assert len(writer.values(MSJ_KEY)) == 1 and len(writer.values(STD_KEY)) == 1
+    model.learn(32)
+    assert len(writer.values(MSJ_KEY)) == 1 and not hasattr(model, "_perlin_rl_log_smoothness")
 
 
 def test_exploration_std_needs_an_observation():

@@ -12,6 +12,7 @@ from perlin_rl.noise import make_noise
 from perlin_rl.sb3 import (
     MSJ_KEY,
     STD_KEY,
+    ExplorationLogCallback,
     NoisyActorCriticPolicy,
     NoisySACPolicy,
     ProcessActionNoise,
@@ -83,13 +84,16 @@ def test_a_noise_process_instance_is_used_as_given():
         ({"algo": "TD3", "env": "CartPole-v1"}, r"continuous Box action space"),
         ({"noise": "perlinn"}, r"unknown noise 'perlinn'; choose one of: white, perlin.*gsde"),
         ({"algo": "TD3", "noise": "perlinn"}, r"unknown noise 'perlinn'"),
-        ({"noise_kwargs": {"speed": 1}}, r"'perlin' does not take 'speed'; it accepts: .*k_speed"),
+        (
+            {"noise_kwargs": {"speed": 1}},
+            r"'perlin' does not take 'speed'; choose one of: .*k_speed",
+        ),
         ({"algo": "TD3", "noise_kwargs": {"speed": 1}}, r"does not take 'speed'"),
         ({"algo": "TD3", "noise": "gsde"}, r"gsde is not available for TD3 in Stable-Baselines3"),
         ({"algo": "DDPG", "noise": "gsde"}, r"gsde is not available for DDPG"),
         (
             {"noise": "gsde", "noise_kwargs": {"k_speed": 1}},
-            r"'gsde' does not take 'k_speed'; it accepts: sde_sample_freq",
+            r"'gsde' does not take 'k_speed'; choose one of: sde_sample_freq",
         ),
         ({"use_sde": True}, r"make_model sets 'use_sde'"),
         ({"noise": "gsde", "sde_sample_freq": 4}, r"make_model sets 'sde_sample_freq'"),
@@ -124,7 +128,7 @@ def test_each_algorithm_learns_pendulum_with_perlin(algo, capture):
         **SMALL[algo],
     )
     model.set_logger(logger)
-    model.learn(2048, log_interval=1)
+    model.learn(2048, log_interval=1, callback=ExplorationLogCallback())
     assert model.num_timesteps >= 2048
     assert writer.values(MSJ_KEY) and np.all(np.isfinite(writer.values(MSJ_KEY)))
     assert writer.values(STD_KEY) and np.all(np.array(writer.values(STD_KEY)) > 0)
@@ -186,7 +190,7 @@ def test_td3_save_load_keeps_the_action_noise_state(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_fresh_process_loading_a_model_gets_the_hook_and_keeps_training(tmp_path):
+def test_a_fresh_process_loading_a_model_restarts_its_noise_and_keeps_training(tmp_path):
     model = make_model("PPO", pendulum_vec([6, 6]), seed=0, n_steps=16, batch_size=32, n_epochs=1)
     model.learn(32)
     model.save(tmp_path / "model.zip")
@@ -196,7 +200,7 @@ def test_a_fresh_process_loading_a_model_gets_the_hook_and_keeps_training(tmp_pa
         "from stable_baselines3.common.env_util import make_vec_env\n"
         "from stable_baselines3.common.base_class import BaseAlgorithm\n"
         f"model = PPO.load({str(tmp_path / 'model.zip')!r})\n"
-        "assert hasattr(BaseAlgorithm._setup_learn, '__wrapped__')\n"
+        "assert not hasattr(BaseAlgorithm._setup_learn, '__wrapped__')\n"
         "model.set_env(make_vec_env('Pendulum-v1', n_envs=2, seed=1))\n"
         "model.learn(32, reset_num_timesteps=False)\n"
         "streams = model.policy.noise_streams\n"

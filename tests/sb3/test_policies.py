@@ -109,5 +109,7 @@ def test_bad_policy_arguments_raise_value_errors():
         PPO(NoisyActorCriticPolicy, pendulum_vec([200]), use_sde=True)
     with pytest.raises(ValueError, match=r"unknown noise 'gsde'"):
         _ppo(noise="gsde")
-    with pytest.raises(ValueError, match=r"'perlin' does not take 'beta'; it accepts: .*k_speed"):
+    with pytest.raises(
+        ValueError, match=r"'perlin' does not take 'beta'; choose one of: .*k_speed"
+    ):
         _ppo(noise="perlin", noise_kwargs={"beta": 1.0})

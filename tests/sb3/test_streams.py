@@ -78,7 +78,7 @@ def test_every_kind_builds(kind):
 def test_bad_noise_raises_value_errors():
     with pytest.raises(ValueError, match=r"unknown noise 'perlinn'; choose one of: white, perlin"):
         NoiseStreams("perlinn", None, action_dim=2, seed=0)
-    with pytest.raises(ValueError, match=r"does not take 'speed'; it accepts: .*k_speed"):
+    with pytest.raises(ValueError, match=r"does not take 'speed'; choose one of: .*k_speed"):
         NoiseStreams("perlin", {"speed": 1.0}, action_dim=2, seed=0)
     with pytest.raises(ValueError, match=r"must be \(n_envs, 2\)"):
         NoiseStreams(make_noise("white", (4, 3)), None, action_dim=2, seed=0)

@@ -11,9 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from perlin_rl.envs.suites import ActionKind
-
-_ACTION_KINDS = ("velocity", "acceleration")
+from perlin_rl.metrics.smoothness import ActionKind, jerk_order
 
 
 class ExplorationBox(gym.Env[np.ndarray, np.ndarray]):
@@ -50,10 +48,7 @@ class ExplorationBox(gym.Env[np.ndarray, np.ndarray]):
         actions_are: ActionKind = "velocity",
         start: tuple[float, float] = (0.0, 0.0),
     ) -> None:
-        if actions_are not in _ACTION_KINDS:
-            raise ValueError(
-                f"unknown actions_are '{actions_are}'; choose one of: {', '.join(_ACTION_KINDS)}"
-            )
+        jerk_order(actions_are)  # raises the one error of an unknown action kind
         if half_width <= 0 or max_step <= 0:
             raise ValueError(
                 f"half_width={half_width} and max_step={max_step} must both be positive"

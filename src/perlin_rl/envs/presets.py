@@ -14,7 +14,10 @@ from torch import nn
 from perlin_rl.envs.suites import BASE, SUITE_SPECS
 
 PAPER_NOISES = ("perlin", "white", "gsde", "pink", "halfbeta")
-"""The five noises of the paper's tables, one column each."""
+"""The five noises of the paper's tables, one column each. Only gSDE's PPO column and Perlin's
+``k_speed`` differ, so these tables need no other noise name: which explorations exist is the
+noise layer's to say (``perlin_rl.noise.check_exploration``), and any other name takes the shared
+column."""
 
 SampleReading = Literal["total", "per_env"]
 """The two readings of the tables' "number samples (n_steps)" (see :func:`preset`)."""
@@ -121,14 +124,6 @@ def table(suite: str) -> PresetTable:
     raise ValueError(f"unknown suite '{suite}'; choose one of: {known}")
 
 
-def _check_noise(noise: str) -> None:
-    from perlin_rl.noise import NOISE_KINDS
-
-    known = dict.fromkeys([*PAPER_NOISES, *NOISE_KINDS])
-    if noise not in known:
-        raise ValueError(f"unknown noise '{noise}'; choose one of: {', '.join(known)}")
-
-
 def preset(
     suite: str,
     noise: str = "perlin",
@@ -153,16 +148,16 @@ def preset(
     :func:`normalization` and :func:`noise_kwargs`; gSDE also needs ``use_sde=True``.
 
     :param suite: a suite name, ``"base"`` or a table name (see :func:`table`).
-    :param noise: the column: ``perlin``, ``white``, ``gsde``, ``pink``, ``halfbeta``, or any
-        other kind of ``perlin_rl.noise.NOISE_KINDS`` (those take the shared column).
+    :param noise: the column: ``"gsde"`` has its own; every other exploration (``perlin``,
+        ``white``, ``pink``, ``halfbeta``, ...) takes the shared one. Callers check the name
+        with ``perlin_rl.noise.check_exploration``.
     :param n_envs: the number of parallel envs; None for the table's 4. Under ``"total"`` the
         samples per rollout stay the table's.
     :param samples: the reading of "number samples (n_steps)": ``"total"`` or ``"per_env"``.
-    :raises ValueError: an unknown suite, noise or reading, or (under ``"total"``) ``n_envs``
+    :raises ValueError: an unknown suite or reading, or (under ``"total"``) ``n_envs``
         not dividing the total.
     """
     tab = table(suite)
-    _check_noise(noise)
     if samples not in SAMPLE_READINGS:
         raise ValueError(
             f"unknown samples reading {samples!r}; choose one of: {', '.join(SAMPLE_READINGS)}"
@@ -207,7 +202,6 @@ def noise_kwargs(suite: str, noise: str = "perlin") -> dict[str, Any]:
     :param noise: as :func:`preset` takes.
     """
     tab = table(suite)
-    _check_noise(noise)
     if noise == "perlin":
         return {"k_speed": tab.k_speed}
     if noise == "gsde":

@@ -7,9 +7,8 @@ from __future__ import annotations
 
 import importlib.util
 from dataclasses import dataclass
-from typing import Literal
 
-ActionKind = Literal["velocity", "acceleration"]
+from perlin_rl.metrics.smoothness import ActionKind
 
 BASE = "base"
 """Suite name given to a plain gymnasium id that belongs to no suite: the base table applies."""

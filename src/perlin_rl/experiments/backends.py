@@ -138,7 +138,9 @@ def _child(conn: Connection, payload: bytes, out: Path | None) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _die_with_parent()
     # The run function and config arrive pickled so that the imports they need happen here,
-    # with the notices gym and gymnasium-robotics print on import silenced.
+    # with the notices gym and gymnasium-robotics print on import silenced. The payload is
+    # ours: LocalBackend.submit pickled it in the parent that spawned this process, and it
+    # never passes through a file or a socket, so unpickling it trusts no one but ourselves.
     with contextlib.redirect_stderr(io.StringIO()):
         run_fn, config = pickle.loads(payload)
     outcome = execute(run_fn, config, out)

@@ -18,9 +18,6 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-GSDE = "gsde"
-# make_model takes only `sde_sample_freq` from the noise_kwargs of gSDE (issue 3's contract).
-GSDE_KWARGS = ("sde_sample_freq",)
 _NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
 # Arguments of PPO that the harness sets itself, so a config may not.
 _RESERVED_PPO_ARGS = frozenset(
@@ -42,16 +39,6 @@ def import_quietly() -> None:
     with contextlib.redirect_stderr(io.StringIO()):
         import perlin_rl.envs
         import perlin_rl.sb3  # noqa: F401
-
-
-def noise_kinds() -> tuple[str, ...]:
-    """Return every noise kind a run accepts: the kinds of `perlin_rl.noise` and gSDE.
-
-    :return: the kinds, in the order of `perlin_rl.noise.NOISE_KINDS`, then "gsde"
-    """
-    from perlin_rl.noise import NOISE_KINDS
-
-    return (*NOISE_KINDS, GSDE)
 
 
 @cache
@@ -106,7 +93,7 @@ class NoiseSpec(BaseModel):
     `NoiseSpec(name="perlin", kind="perlin")`.
 
     :param name: the label of the arm (letters, digits, `_ . + -`)
-    :param kind: a kind of `perlin_rl.noise.NOISE_KINDS` or "gsde"
+    :param kind: an exploration of `perlin_rl.noise.EXPLORATIONS` (a noise kind or "gsde")
     :param noise_kwargs: parameters of the noise process, e.g. `{"k_speed": 0.1}`
     """
 
@@ -135,23 +122,16 @@ class NoiseSpec(BaseModel):
     @field_validator("kind")
     @classmethod
     def _check_kind(cls, kind: str) -> str:
-        if kind not in noise_kinds():
-            raise _choose("noise", kind, noise_kinds())
+        from perlin_rl.noise import check_exploration
+
+        check_exploration(kind)
         return kind
 
     @model_validator(mode="after")
     def _check_noise_kwargs(self) -> NoiseSpec:
-        if self.kind == GSDE:
-            for key in self.noise_kwargs:
-                if key not in GSDE_KWARGS:
-                    raise _choose("noise_kwargs key of gsde", key, GSDE_KWARGS)
-            return self
-        from perlin_rl.noise import make_noise
+        from perlin_rl.noise import check_exploration
 
-        try:
-            make_noise(self.kind, shape=(1, 1), seed=0, **self.noise_kwargs)
-        except TypeError as error:
-            raise ValueError(f"bad noise_kwargs of {self.kind!r}: {error}") from None
+        check_exploration(self.kind, self.noise_kwargs)
         return self
 
 

@@ -12,66 +12,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv, sync_envs_normalization
 
 from perlin_rl.experiments.store import EvalRecord
-
-# Finite differences from an action to its jerk (appendix B.1).
-_DIFFERENCES = {"acceleration": 1, "velocity": 2}
-
-
-class JerkMeter:
-    """Mean squared jerk of the actions of several envs, fed one step at a time.
-
-    Jerks are never taken across an episode boundary. The squared jerk is averaged over action
-    dimensions, pooled over the steps of each env, then averaged over envs, as
-    `perlin_rl.metrics.mean_squared_jerk` does on one episode (dt = 1 step).
-
-    :param n_envs: number of envs
-    :param actions_are: "acceleration" (one difference) or "velocity" (two)
-    """
-
-    def __init__(self, n_envs: int, actions_are: str) -> None:
-        if actions_are not in _DIFFERENCES:
-            raise ValueError(
-                f"unknown actions_are {actions_are!r}; choose one of: {', '.join(_DIFFERENCES)}"
-            )
-        self.n_envs = n_envs
-        self.order = _DIFFERENCES[actions_are]
-        self._window: list[np.ndarray] = []
-        self._length = np.zeros(n_envs, dtype=np.int64)
-        self._sum = np.zeros(n_envs)
-        self._count = np.zeros(n_envs, dtype=np.int64)
-
-    def update(
-        self, actions: np.ndarray, dones: np.ndarray, active: np.ndarray | None = None
-    ) -> None:
-        """Add one step's executed actions.
-
-        :param actions: shape (n_envs, ...)
-        :param dones: shape (n_envs,), True where the step ended the episode
-        :param active: shape (n_envs,), False for envs whose steps must not count
-        """
-        current = np.asarray(actions, dtype=np.float64).reshape(self.n_envs, -1)
-        self._window = [*self._window[-self.order :], current]
-        self._length += 1
-        if len(self._window) == self.order + 1:
-            jerk = np.diff(np.stack(self._window), n=self.order, axis=0)[0]
-            valid = self._length > self.order
-            if active is not None:
-                valid &= active
-            self._sum += np.where(valid, np.mean(jerk**2, axis=1), 0.0)
-            self._count += valid
-        self._length[np.asarray(dones, dtype=bool)] = 0
-
-    def clear(self) -> None:
-        """Forget the jerks so far; episodes in progress keep counting their steps."""
-        self._sum[:] = 0.0
-        self._count[:] = 0
-
-    def value(self) -> float | None:
-        """Return the MSJ averaged over envs that have a jerk, None if none has."""
-        has = self._count > 0
-        if not has.any():
-            return None
-        return float(np.mean(self._sum[has] / self._count[has]))
+from perlin_rl.metrics import JerkMeter
 
 
 def _mean(values: list[float]) -> float | None:

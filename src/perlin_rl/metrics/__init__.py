@@ -7,13 +7,20 @@ from importlib import import_module
 from typing import Any
 
 from perlin_rl.metrics.coverage import coverage
-from perlin_rl.metrics.smoothness import mean_squared_jerk
+from perlin_rl.metrics.smoothness import ACTION_KINDS, ActionKind, JerkMeter, mean_squared_jerk
 
 # The statistics pull in rliable (about 2 s of imports); they load on first use so that the
 # noise processes and the SB3 integration, which need only the jerk, start fast.
 _STATISTICS = ("iqm", "iqm_ci", "iqm_curve_ci", "mean_se", "normalize_to_best")
 
-__all__ = ["coverage", "mean_squared_jerk", *_STATISTICS]
+__all__ = [
+    "ACTION_KINDS",
+    "ActionKind",
+    "JerkMeter",
+    "coverage",
+    "mean_squared_jerk",
+    *_STATISTICS,
+]
 
 
 def __getattr__(name: str) -> Any:

@@ -5,6 +5,22 @@ Build any of them by name with `make_noise(kind, shape, seed, **params)`; see `N
 
 from perlin_rl.noise.base import NoiseProcess
 from perlin_rl.noise.perlin import perlin
-from perlin_rl.noise.registry import NOISE_KINDS, make_noise
+from perlin_rl.noise.registry import (
+    EXPLORATIONS,
+    GSDE,
+    NOISE_KINDS,
+    check_exploration,
+    exploration_params,
+    make_noise,
+)
 
-__all__ = ["NOISE_KINDS", "NoiseProcess", "make_noise", "perlin"]
+__all__ = [
+    "EXPLORATIONS",
+    "GSDE",
+    "NOISE_KINDS",
+    "NoiseProcess",
+    "check_exploration",
+    "exploration_params",
+    "make_noise",
+    "perlin",
+]

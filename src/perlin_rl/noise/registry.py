@@ -1,11 +1,13 @@
-"""Build any noise process by name: the one place that lists the kinds `make_noise` accepts.
+"""Build any noise process by name: the one place that lists the explorations and their params.
 
-Trainers, configs and the CLI use these names; `proc.kind` and `proc.params` rebuild a process.
+The noise kinds that `make_noise` builds plus gSDE (SB3's own); trainers, configs, presets and
+the CLI check a kind with `check_exploration`. `proc.kind` and `proc.params` rebuild a process.
 """
 
 from __future__ import annotations
 
 import inspect
+from collections.abc import Mapping
 from typing import Any
 
 from perlin_rl.noise.base import NoiseProcess
@@ -30,6 +32,12 @@ _CLASSES: dict[str, type[NoiseProcess]] = {
 }
 
 NOISE_KINDS: tuple[str, ...] = tuple(_CLASSES)
+GSDE = "gsde"
+"""SB3's generalised state-dependent exploration: not a noise process, an exploration kind."""
+GSDE_PARAMS: tuple[str, ...] = ("sde_sample_freq",)
+"""gSDE's parameters: the steps between two resamplings of its matrix (-1: once a rollout)."""
+EXPLORATIONS: tuple[str, ...] = (*NOISE_KINDS, GSDE)
+"""Every exploration a model or a run accepts: the noise kinds, then gSDE."""
 
 
 def noise_params(kind: str) -> tuple[str, ...]:
@@ -38,15 +46,61 @@ def noise_params(kind: str) -> tuple[str, ...]:
     :param kind: one of NOISE_KINDS
     :return: the parameter names, in signature order
     """
-    cls = _noise_class(kind)
-    names = inspect.signature(cls.__init__).parameters
+    _check_kind(kind, NOISE_KINDS)
+    names = inspect.signature(_CLASSES[kind].__init__).parameters
     return tuple(name for name in names if name not in ("self", "shape", "seed"))
 
 
-def _noise_class(kind: str) -> type[NoiseProcess]:
-    if kind not in _CLASSES:
-        raise ValueError(f"unknown noise {kind!r}; choose one of: {', '.join(NOISE_KINDS)}")
-    return _CLASSES[kind]
+def exploration_params(kind: str) -> tuple[str, ...]:
+    """Return the names of the keyword parameters of an exploration (a noise kind or gSDE).
+
+    :param kind: one of EXPLORATIONS
+    :return: the parameter names, in signature order
+    """
+    return GSDE_PARAMS if kind == GSDE else noise_params(kind)
+
+
+def check_exploration(
+    kind: str, kwargs: Mapping[str, Any] | None = None, noise_only: bool = False
+) -> None:
+    """Check an exploration kind, the names of its parameters and their values.
+
+    The one check (and the one wording) of every layer: `make_noise`, the SB3 policies and
+    `make_model`, the run configs. Values are checked by building a one-step process.
+
+    :param kind: one of EXPLORATIONS (of NOISE_KINDS if `noise_only`)
+    :param kwargs: the parameters of the kind
+    :param noise_only: refuse gSDE, which no noise process implements
+    :raises ValueError: naming the bad kind, parameter or value and the allowed ones
+    """
+    _check_names(kind, kwargs or {}, NOISE_KINDS if noise_only else EXPLORATIONS)
+    if kind == GSDE:
+        freq = (kwargs or {}).get("sde_sample_freq", -1)
+        if isinstance(freq, bool) or not isinstance(freq, int):
+            raise ValueError(f"sde_sample_freq of 'gsde' must be an int, got {freq!r}")
+        return
+    try:
+        _CLASSES[kind]((1, 1), 0, **(kwargs or {}))
+    except TypeError as error:
+        raise ValueError(f"bad parameters of noise {kind!r}: {error}") from None
+
+
+def _check_kind(kind: str, kinds: tuple[str, ...]) -> None:
+    if kind not in kinds:
+        raise ValueError(f"unknown noise {kind!r}; choose one of: {', '.join(kinds)}")
+
+
+def _check_names(kind: str, kwargs: Mapping[str, Any], kinds: tuple[str, ...]) -> None:
+    _check_kind(kind, kinds)
+    allowed = exploration_params(kind)
+    unknown = [name for name in kwargs if name not in allowed]
+    if unknown:
+        named = ", ".join(map(repr, unknown))
+        if not allowed:
+            raise ValueError(f"noise {kind!r} does not take {named}; it takes no parameters")
+        raise ValueError(
+            f"noise {kind!r} does not take {named}; choose one of: {', '.join(allowed)}"
+        )
 
 
 def make_noise(
@@ -60,12 +114,5 @@ def make_noise(
     :param kwargs: the parameters of that kind (see `noise_params(kind)`)
     :return: the process; `make_noise(p.kind, p.shape, seed, **p.params)` rebuilds it
     """
-    cls = _noise_class(kind)
-    allowed = noise_params(kind)
-    unknown = [name for name in kwargs if name not in allowed]
-    if unknown:
-        accepted = ", ".join(allowed) if allowed else "none"
-        raise ValueError(
-            f"noise {kind!r} does not take {', '.join(map(repr, unknown))}; it accepts: {accepted}"
-        )
-    return cls(shape, seed, **kwargs)
+    _check_names(kind, kwargs, NOISE_KINDS)
+    return _CLASSES[kind](shape, seed, **kwargs)

@@ -1,19 +1,17 @@
-"""The callbacks ``learn`` runs for perlin-rl noise: per-env resets, the collection window, logs.
+"""What a training run logs of its exploration: the mean squared jerk and the policy's std.
 
-The learn hook adds them around the user's callbacks; nobody needs to pass them by hand.
+An opt-in callback; the per-env noise restarts need none (see ``perlin_rl.sb3.vec_env``).
 """
 
 from __future__ import annotations
 
-import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import ActorCriticPolicy
 
+from perlin_rl.metrics import JerkMeter
 from perlin_rl.sb3.action_noise import ProcessActionNoise
-from perlin_rl.sb3.smoothness import RunningJerk
-from perlin_rl.sb3.streams import NoiseStreams
 
 MSJ_KEY = "rollout/action_msj"
 STD_KEY = "rollout/policy_std"
@@ -46,51 +44,40 @@ def exploration_std(model: BaseAlgorithm) -> float | None:
     return float(distribution.distribution.stddev.mean())
 
 
-class NoiseStreamCallback(BaseCallback):
-    """Reset each env's noise stream when its episode ends; log action MSJ and policy std.
+class ExplorationLogCallback(BaseCallback):
+    """Log the smoothness and the std of the exploration: ``rollout/action_msj`` and ``policy_std``.
 
-    Runs first among the callbacks of ``learn``. At every step it closes the collection window
-    (so the user's callbacks, e.g. ``EvalCallback``, never draw from the training streams),
-    restarts the training stream of every env whose ``dones`` is True, and adds the executed
-    actions to the running MSJ. At the end of each rollout it records ``rollout/action_msj``
-    (MSJ of the executed actions since the previous log dump, per env then averaged over envs,
-    never across an episode boundary; over the last rollout for PPO/A2C/TRPO) and
-    ``rollout/policy_std`` (see ``exploration_std``).
+    Pass it to ``learn`` (``model.learn(n, callback=ExplorationLogCallback())``) for any model,
+    noisy, gSDE or plain SB3. At every step it adds the executed actions to a running mean
+    squared jerk (``perlin_rl.metrics.JerkMeter``, never across an episode boundary); at the end
+    of each rollout it records ``rollout/action_msj`` (MSJ since the previous log dump, per env
+    then averaged over envs; over the last rollout for PPO/A2C/TRPO) and ``rollout/policy_std``
+    (see ``exploration_std``). Opt-in, so that training without it costs nothing.
 
-    :param streams: the policy's noise streams, or None when the noise lives elsewhere (TD3/DDPG
-        action noise, which SB3 resets itself; gSDE) and only the logs are wanted
+    :param actions_are: "acceleration" (forces, torques) or "velocity", for the MSJ
     """
 
-    def __init__(self, streams: NoiseStreams | None) -> None:
+    def __init__(self, actions_are: str = "acceleration") -> None:
         super().__init__()
-        self.streams = streams
-        self._jerk: RunningJerk | None = None
+        self.actions_are = actions_are
+        self._jerk: JerkMeter | None = None
         self._recorded = False
 
     def _init_callback(self) -> None:
-        self._jerk = RunningJerk(self.training_env.num_envs)
+        self._jerk = JerkMeter(self.training_env.num_envs, self.actions_are)
         self._recorded = False
 
-    def _close_window(self) -> None:
-        if self.streams is not None:
-            self.streams.collecting = False
-
     def _on_step(self) -> bool:
-        self._close_window()
-        dones = np.asarray(self.locals["dones"], dtype=bool)
-        if self.streams is not None and dones.any():
-            self.streams.reset_training(np.flatnonzero(dones))
         # A dump empties the logger; what follows belongs to the next logging period.
         if self._recorded and MSJ_KEY not in self.logger.name_to_value:
             self._jerk.clear()
             self._recorded = False
         # On-policy algorithms execute the clipped actions, off-policy ones `actions`.
         executed = self.locals.get("clipped_actions", self.locals.get("actions"))
-        self._jerk.update(executed, dones)
+        self._jerk.update(executed, self.locals["dones"])
         return True
 
     def _on_rollout_end(self) -> None:
-        self._close_window()
         msj = self._jerk.value()
         if msj is not None:
             self.logger.record(MSJ_KEY, msj)
@@ -98,27 +85,3 @@ class NoiseStreamCallback(BaseCallback):
         std = exploration_std(self.model)
         if std is not None:
             self.logger.record(STD_KEY, std)
-
-    def _on_training_end(self) -> None:
-        self._close_window()
-
-
-class CollectionWindowCallback(BaseCallback):
-    """Open the collection window: the algorithm's next sampling call uses the training streams.
-
-    Runs last among the callbacks of ``learn``, at the start of each rollout and after each
-    step, so the only sampling calls inside the window are the algorithm's own.
-
-    :param streams: the policy's noise streams
-    """
-
-    def __init__(self, streams: NoiseStreams) -> None:
-        super().__init__()
-        self.streams = streams
-
-    def _on_rollout_start(self) -> None:
-        self.streams.collecting = True
-
-    def _on_step(self) -> bool:
-        self.streams.collecting = True
-        return True

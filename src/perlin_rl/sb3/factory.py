@@ -14,9 +14,8 @@ from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.common.vec_env import VecEnv
 
-from perlin_rl.noise import NOISE_KINDS, NoiseProcess, make_noise
+from perlin_rl.noise import GSDE, NoiseProcess, check_exploration, make_noise
 from perlin_rl.sb3.action_noise import ProcessActionNoise
-from perlin_rl.sb3.learn_hook import LOG_SMOOTHNESS_ATTR
 from perlin_rl.sb3.policies import NoisyActorCriticPolicy, NoisySACPolicy, check_box_action_space
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {
@@ -29,7 +28,6 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {
 }
 ON_POLICY = ("PPO", "A2C", "TRPO")
 ACTION_NOISE = ("TD3", "DDPG")
-GSDE_KWARGS = ("sde_sample_freq",)
 # SB3 zoo's usual exploration std for TD3/DDPG, in the scaled action space [-1, 1].
 DEFAULT_SIGMA = 0.1
 
@@ -49,8 +47,9 @@ def make_model(
     ``ProcessActionNoise`` of std ``sigma`` (``noise_kwargs["sigma"]``, default 0.1). ``"gsde"``
     builds SB3's own gSDE (``use_sde=True``; ``noise_kwargs`` may hold ``sde_sample_freq``, the
     steps between two resamplings of the exploration matrix, -1 = once per rollout). In every
-    case ``learn`` resets each env's noise at its episode end and logs ``rollout/action_msj``
-    and ``rollout/policy_std``.
+    case each env's noise restarts at its episode end; pass
+    ``callback=ExplorationLogCallback()`` to ``learn`` to log ``rollout/action_msj`` and
+    ``rollout/policy_std``. The model is a plain instance of the SB3 class.
 
     :param algo: one of PPO, A2C, TRPO, SAC, TD3, DDPG
     :param env: an env id, a gymnasium env or an SB3 VecEnv (one noise stream per env)
@@ -74,10 +73,12 @@ def make_model(
     check_box_action_space(env.action_space)
     kwargs = dict(noise_kwargs or {})
     cls = ALGOS[algo]
-    if isinstance(noise, str) and noise == "gsde":
+    if isinstance(noise, str):
+        # TD3/DDPG's `sigma` is the adapter's, not the noise kind's.
+        own = {k: v for k, v in kwargs.items() if not (algo in ACTION_NOISE and k == "sigma")}
+        check_exploration(noise, own)
+    if isinstance(noise, str) and noise == GSDE:
         return _make_gsde(algo, cls, env, kwargs, seed, algo_kwargs)
-    if isinstance(noise, str) and noise not in NOISE_KINDS:
-        raise ValueError(f"unknown noise {noise!r}; choose one of: {', '.join(NOISE_KINDS)}, gsde")
     if algo in ACTION_NOISE:
         sigma = kwargs.pop("sigma", DEFAULT_SIGMA)
         action_noise = ProcessActionNoise(_action_noise_process(noise, kwargs, env, seed), sigma)
@@ -104,13 +105,7 @@ def _make_gsde(
             f"gsde is not available for {algo} in Stable-Baselines3; choose one of: "
             f"{', '.join(a for a in ALGOS if a not in ACTION_NOISE)}, or another noise"
         )
-    unknown = sorted(set(kwargs) - set(GSDE_KWARGS))
-    if unknown:
-        raise ValueError(
-            f"noise 'gsde' does not take {', '.join(map(repr, unknown))}; "
-            f"it accepts: {', '.join(GSDE_KWARGS)}"
-        )
-    model = cls(
+    return cls(
         "MlpPolicy",
         env,
         use_sde=True,
@@ -118,8 +113,6 @@ def _make_gsde(
         seed=seed,
         **algo_kwargs,
     )
-    setattr(model, LOG_SMOOTHNESS_ATTR, True)
-    return model
 
 
 def _action_noise_process(

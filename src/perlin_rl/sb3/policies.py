@@ -5,12 +5,14 @@
 
 from __future__ import annotations
 
-import pickle
+import sys
+import weakref
 from typing import Any
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.type_aliases import Schedule
@@ -21,7 +23,12 @@ from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
 )
+from perlin_rl.sb3.noise_state import decode_streams_state, encode_streams_state
 from perlin_rl.sb3.streams import NoiseStreams
+from perlin_rl.sb3.vec_env import NoiseResetVecEnv, attach_noise_resets
+
+# How far up the stack the algorithm whose `_setup_model` builds a policy is looked for.
+_BUILDER_DEPTH = 6
 
 
 def check_box_action_space(action_space: spaces.Space) -> None:
@@ -57,45 +64,101 @@ def _noise_seed() -> int:
     return int(th.randint(0, 2**31 - 1, (1,)).item())
 
 
-class NoisyPolicyMixin:
-    """What both noisy policies share: the noise streams, their saving, evaluation resets.
+def _building_algorithm() -> BaseAlgorithm | None:
+    """Return the SB3 algorithm whose ``_setup_model`` is building the calling policy, if any.
 
-    The streams' state travels in the policy's ``state_dict`` (``_extra_state``), so
-    ``model.save`` / ``load`` and ``policy.save`` / ``load`` keep it, and it loads with
-    ``torch.load(weights_only=True)`` because it is stored as a byte tensor.
+    SB3 hands a policy only spaces and a schedule; the algorithm that builds it is the caller
+    (``self.policy = self.policy_class(...)`` in ``_setup_model``), a few frames up.
+    """
+    frame = sys._getframe(2)
+    for _ in range(_BUILDER_DEPTH):
+        if frame is None:
+            return None
+        owner = frame.f_locals.get("self")
+        if frame.f_code.co_name == "_setup_model" and isinstance(owner, BaseAlgorithm):
+            return owner
+        frame = frame.f_back
+    return None
+
+
+class NoisyPolicyMixin:
+    """What both noisy policies share: the checks, the noise streams, their saving, evaluation.
+
+    When an SB3 algorithm builds the policy (``PPO(NoisyActorCriticPolicy, env)``,
+    ``make_model``, ``PPO.load(path, env=env)``), the policy keeps a weak reference to it and
+    restarts each env's stream at its episode end: PPO, A2C and TRPO say which envs start an
+    episode in ``_last_episode_starts``, read before each collection step; SAC says it nowhere,
+    so its training env is wrapped in a ``NoiseResetVecEnv`` that sees the ``dones``. No other
+    model and nothing in SB3 changes. The streams' state travels in the policy's
+    ``state_dict`` (``_extra_state``) as plain tensors and JSON, so ``model.save`` / ``load``
+    and ``policy.save`` / ``load`` keep it, and ``torch.load(weights_only=True)`` of it can run
+    no code.
+
+    :param observation_space: observation space
+    :param action_space: action space, a continuous Box
+    :param lr_schedule: learning rate schedule
+    :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS`` or a process of shape
+        ``(n_envs, action_dim)``
+    :param noise_kwargs: keyword arguments of the kind, e.g. ``{"k_speed": 0.33}`` for perlin
+        (how fast the noise changes per step; smaller is smoother)
+    :param use_sde: must be False, the noise replaces gSDE
+    :param kwargs: every other argument of the SB3 policy (net_arch, log_std_init, ...)
     """
 
-    noise: str | NoiseProcess
-    noise_kwargs: dict[str, Any] | None
     noise_streams: NoiseStreams
     action_space: spaces.Space
 
-    def _build_noise_streams(
-        self, noise: str | NoiseProcess, noise_kwargs: dict[str, Any] | None
-    ) -> NoiseStreams:
-        """Create the streams once the networks exist (so their init is plain SB3's)."""
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        noise: str | NoiseProcess = "perlin",
+        noise_kwargs: dict[str, Any] | None = None,
+        use_sde: bool = False,
+        **kwargs: Any,
+    ) -> None:
+        check_box_action_space(action_space)
+        check_no_sde(use_sde)
+        super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)  # type: ignore[call-arg]
         self.noise = noise
         self.noise_kwargs = noise_kwargs
-        action_dim = get_action_dim(self.action_space)
+        # Built once the networks exist, so their initialisation is plain SB3's.
+        action_dim = get_action_dim(action_space)
         self.noise_streams = NoiseStreams(noise, noise_kwargs, action_dim, seed=_noise_seed())
-        return self.noise_streams
+        self._use_noise_streams(self.noise_streams)
+        algorithm = _building_algorithm()
+        self._algorithm = None if algorithm is None else weakref.ref(algorithm)
+        if algorithm is not None:
+            self._attach(algorithm)
+
+    def _attach(self, algorithm: BaseAlgorithm) -> None:
+        """Connect the streams to the algorithm that builds the policy, before its first learn."""
+
+    def _builder(self) -> BaseAlgorithm | None:
+        """Return the algorithm that built the policy, if it still exists."""
+        return None if self._algorithm is None else self._algorithm()
+
+    def _use_noise_streams(self, streams: NoiseStreams) -> None:
+        """Put the distribution that draws from ``streams`` in place of SB3's."""
+        raise NotImplementedError
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()  # type: ignore[misc]
         data.update(noise=self.noise, noise_kwargs=self.noise_kwargs)
         return data
 
-    def get_extra_state(self) -> th.Tensor:
-        """Return the streams' state as a byte tensor for the policy's ``state_dict``."""
-        payload = pickle.dumps(self.noise_streams.state_dict())
-        return th.frombuffer(bytearray(payload), dtype=th.uint8)
+    def get_extra_state(self) -> dict[str, Any]:
+        """Return the streams' state for the policy's ``state_dict``: JSON and plain tensors."""
+        return encode_streams_state(self.noise_streams)
 
-    def set_extra_state(self, state: th.Tensor) -> None:
-        """Restore the streams' state written by ``get_extra_state``.
+    def set_extra_state(self, state: Any) -> None:
+        """Restore the streams' state written by ``get_extra_state``, after checking all of it.
 
-        :param state: the byte tensor from a ``state_dict``
+        :param state: the ``_extra_state`` entry of a ``state_dict``
+        :raises ValueError: if it is not a state of these streams' kind, parameters and shape
         """
-        self.noise_streams.load_state_dict(pickle.loads(state.cpu().numpy().tobytes()))
+        self.noise_streams.load_state_dict(decode_streams_state(state, self.noise_streams))
 
     def predict(
         self,
@@ -129,34 +192,51 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
     Actions are ``mean + std * eps`` with eps from ``noise``, one stream per env; everything else
     (networks, log_prob, entropy, KL, ``log_std``) is SB3's. Use it the SB3 way,
     ``PPO(NoisyActorCriticPolicy, env, policy_kwargs={"noise": "perlin"})``, or via
-    ``make_model``; in both, ``learn`` resets each env's stream at its episode end.
-
-    :param observation_space: observation space
-    :param action_space: action space, a continuous Box
-    :param lr_schedule: learning rate schedule
-    :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS`` or a process of shape
-        ``(n_envs, action_dim)``
-    :param noise_kwargs: keyword arguments of the kind, e.g. ``{"k_speed": 0.33}`` for perlin
-        (how fast the noise changes per step; smaller is smoother)
-    :param use_sde: must be False, the noise replaces gSDE
-    :param kwargs: every other ``ActorCriticPolicy`` argument (net_arch, log_std_init, ...)
+    ``make_model``; in both, each env's stream restarts at its episode end. ``forward`` (which
+    SB3 calls only to collect rollouts) draws from the training streams; ``predict`` from
+    evaluation streams. Parameters: those of ``NoisyPolicyMixin``.
     """
 
-    def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        lr_schedule: Schedule,
-        noise: str | NoiseProcess = "perlin",
-        noise_kwargs: dict[str, Any] | None = None,
-        use_sde: bool = False,
-        **kwargs: Any,
-    ) -> None:
-        check_box_action_space(action_space)
-        check_no_sde(use_sde)
-        super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
-        streams = self._build_noise_streams(noise, noise_kwargs)
+    _started: np.ndarray | None = None
+
+    def _use_noise_streams(self, streams: NoiseStreams) -> None:
         self.action_dist = NoisyDiagGaussianDistribution(streams.action_dim, streams)
+
+    def _attach(self, algorithm: BaseAlgorithm) -> None:
+        if algorithm.env is not None:
+            self.noise_streams.bind(algorithm.env.num_envs)
+
+    def _restart_started_episodes(self) -> None:
+        """Restart the training streams of the envs whose episode starts with this step.
+
+        The on-policy algorithms keep which envs start an episode in ``_last_episode_starts``
+        (all of them after ``learn`` resets the env, else the last step's ``dones``), a new
+        array each step: each one is applied once, before the step's noise is drawn.
+        """
+        algorithm = self._builder()
+        starts = None if algorithm is None else algorithm._last_episode_starts
+        if starts is None or starts is self._started:
+            return
+        self._started = starts
+        self.noise_streams.bind(starts.shape[0])
+        if starts.any():
+            self.noise_streams.reset_training(np.flatnonzero(starts))
+
+    def forward(
+        self, obs: th.Tensor, deterministic: bool = False
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        """SB3's ``forward``, its noise drawn from the training streams (rollout collection).
+
+        :param obs: the observations of the training envs
+        :param deterministic: whether to return the mean action
+        :return: actions, values and log probabilities of the actions
+        """
+        self._restart_started_episodes()
+        self.noise_streams.collecting = True
+        try:
+            return super().forward(obs, deterministic)
+        finally:
+            self.noise_streams.collecting = False
 
 
 class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
@@ -165,29 +245,50 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
     Action selection returns ``tanh(mean + std * eps)``; the actor loss and the target keep
     SB3's white reparameterised draws on the replay batch. Use it the SB3 way,
     ``SAC(NoisySACPolicy, env, policy_kwargs={"noise": "perlin"})``, or via ``make_model``.
-
-    :param observation_space: observation space
-    :param action_space: action space, a continuous Box
-    :param lr_schedule: learning rate schedule
-    :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS`` or a process of shape
-        ``(n_envs, action_dim)``
-    :param noise_kwargs: keyword arguments of the kind, e.g. ``{"k_speed": 0.33}`` for perlin
-    :param use_sde: must be False, the noise replaces gSDE
-    :param kwargs: every other ``SACPolicy`` argument (net_arch, log_std_init, ...)
+    SAC collects through ``predict`` on its last observation, so that call (and only a call on
+    that very array) draws from the training streams. Parameters: those of
+    ``NoisyPolicyMixin``.
     """
 
-    def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        lr_schedule: Schedule,
-        noise: str | NoiseProcess = "perlin",
-        noise_kwargs: dict[str, Any] | None = None,
-        use_sde: bool = False,
-        **kwargs: Any,
-    ) -> None:
-        check_box_action_space(action_space)
-        check_no_sde(use_sde)
-        super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
-        streams = self._build_noise_streams(noise, noise_kwargs)
+    def _use_noise_streams(self, streams: NoiseStreams) -> None:
         self.actor.action_dist = NoisySquashedDiagGaussianDistribution(streams.action_dim, streams)
+
+    def _attach(self, algorithm: BaseAlgorithm) -> None:
+        attach_noise_resets(algorithm, self.noise_streams)
+
+    def _check_resets_attached(self) -> None:
+        """Refuse to collect on a training env that does not restart the noise at episode ends."""
+        algorithm = self._builder()
+        env = None if algorithm is None else algorithm.env
+        if env is not None and not (
+            isinstance(env, NoiseResetVecEnv) and env.streams is self.noise_streams
+        ):
+            raise ValueError(
+                "the model's training env does not restart the noise at episode ends (it was "
+                "replaced, e.g. by model.set_env); call perlin_rl.sb3.attach_noise_resets(model)"
+            )
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Predict as the mixin does; SAC's own collection call draws from the training streams.
+
+        :param observation: the input observation
+        :param state: the last hidden states (unused)
+        :param episode_start: which rows start an episode
+        :param deterministic: whether to return the mean action
+        :return: the actions and the (unchanged) state
+        """
+        algorithm = self._builder()
+        collecting = algorithm is not None and observation is algorithm._last_obs
+        if collecting:
+            self._check_resets_attached()
+        self.noise_streams.collecting = collecting
+        try:
+            return super().predict(observation, state, episode_start, deterministic)
+        finally:
+            self.noise_streams.collecting = False

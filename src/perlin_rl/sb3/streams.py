@@ -10,19 +10,20 @@ from typing import Any
 
 import numpy as np
 
-from perlin_rl.noise import NOISE_KINDS, NoiseProcess, make_noise
+from perlin_rl.noise import NoiseProcess, check_exploration, make_noise
 
 
 class NoiseStreams:
     """The exploration noise of a policy, one independent stream per env of the training VecEnv.
 
     A sampling call with a batch of ``n_envs`` observations made while the algorithm collects its
-    rollout (``collecting`` is True, set by the callbacks the learn hook adds) takes the next step
-    of the training process. Every other call (``predict`` on a single observation, an
-    ``EvalCallback`` on another VecEnv, a user's ``predict`` between two ``learn``) takes its eps
-    from a separate process of the same kind, one per batch size, created on first use and seeded
-    from ``seed`` and the batch size: evaluation explores like training but never moves the
-    training streams.
+    rollout (``collecting`` is True, set by the noisy policy around the algorithm's own calls)
+    takes the next step of the training process. Every other call (``predict`` on a single
+    observation, an ``EvalCallback`` on another VecEnv, a user's ``predict`` between two
+    ``learn``) takes its eps from a separate process of the same kind, one per batch size,
+    created on first use and seeded from ``seed`` and the batch size: evaluation explores like
+    training but never moves the training streams. The training streams are bound to the envs
+    and restarted at their episode ends by ``perlin_rl.sb3.vec_env.NoiseResetVecEnv``.
 
     :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS``, or a process of shape
         ``(n_envs, action_dim)`` to use as the training stream
@@ -42,6 +43,9 @@ class NoiseStreams:
         self.action_dim = action_dim
         self.seed = seed
         self.collecting = False
+        # The observation the training VecEnv returned last: a ``predict`` on it is SAC's own
+        # collection call (set by ``NoiseResetVecEnv``).
+        self.training_obs: Any = None
         self._eval: dict[int, NoiseProcess] = {}
         self.training: NoiseProcess | None
         if isinstance(noise, NoiseProcess):
@@ -59,15 +63,9 @@ class NoiseStreams:
             self.training = noise
             self.user_process = True
         elif isinstance(noise, str):
-            if noise not in NOISE_KINDS:
-                raise ValueError(
-                    f"unknown noise {noise!r}; choose one of: {', '.join(NOISE_KINDS)} "
-                    "(for gSDE use make_model(..., noise='gsde') or the plain SB3 policy with "
-                    "use_sde=True)"
-                )
+            # Checked here so a bad kwarg fails at model creation, not at the first rollout.
+            check_exploration(noise, noise_kwargs, noise_only=True)
             self.kind, self.params = noise, dict(noise_kwargs or {})
-            # Built once here so a bad kwarg fails at model creation, not at the first rollout.
-            make_noise(self.kind, (1, action_dim), seed=0, **self.params)
             self.training = None
             self.user_process = False
         else:

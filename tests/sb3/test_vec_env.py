@@ -1,11 +1,18 @@
+"""NoiseResetVecEnv: per-env restarts for models built the SB3 way and by make_model."""
+
 import numpy as np
+import pytest
 import torch as th
 from stable_baselines3 import PPO, SAC
-from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
-from perlin_rl.sb3 import NoisyActorCriticPolicy, NoisySACPolicy, install_learn_hook, make_model
-from perlin_rl.sb3.callbacks import CollectionWindowCallback, NoiseStreamCallback
+from perlin_rl.sb3 import (
+    NoiseResetVecEnv,
+    NoisyActorCriticPolicy,
+    NoisySACPolicy,
+    attach_noise_resets,
+    make_model,
+)
 
 from .helpers import SpyNoise, pendulum_vec
 
@@ -13,10 +20,14 @@ LIMITS = (3, 5)
 N_STEPS = 15
 
 
-def _expected_resets(steps: int) -> list[tuple[int, list[int] | None]]:
-    """Env i is truncated every LIMITS[i] steps; all streams restart when learn resets the env."""
-    expected: list[tuple[int, list[int] | None]] = [(0, None)]
-    for t in range(1, steps + 1):
+def _expected_resets(steps: int, on_policy: bool = True) -> list[tuple[int, list[int] | None]]:
+    """Env i is truncated every LIMITS[i] steps; all streams restart when learn resets the env.
+
+    PPO-family policies restart the envs that start an episode right before drawing their next
+    step (so not after the last step of a learn); SAC's NoiseResetVecEnv right after the step.
+    """
+    expected: list[tuple[int, list[int] | None]] = [(0, [0, 1] if on_policy else None)]
+    for t in range(1, steps if on_policy else steps + 1):
         done = [i for i, limit in enumerate(LIMITS) if t % limit == 0]
         if done:
             expected.append((t, done))
@@ -67,7 +78,7 @@ def test_sac_draws_one_training_step_per_env_step_and_none_for_its_gradient_step
         policy_kwargs={"noise": spy, "net_arch": [8]},
     )
     model.learn(2 * N_STEPS)
-    assert spy.resets == _expected_resets(N_STEPS)
+    assert spy.resets == _expected_resets(N_STEPS, on_policy=False)
     assert len(spy.samples) == N_STEPS
     assert model.policy.noise_streams.collecting is False
 
@@ -87,9 +98,11 @@ def test_a_second_learn_restarts_all_streams_only_if_it_resets_the_env():
     model.learn(2 * N_STEPS)
     spy.resets.clear()
     model.learn(2 * N_STEPS, reset_num_timesteps=False)
-    assert all(indices is not None for _, indices in spy.resets)
+    # The last step of the first learn ended both episodes (15 = 3 * 5): restarted once, then
+    # the second learn's own episode ends.
+    assert spy.resets == [(N_STEPS + t, i) for t, i in _expected_resets(N_STEPS)]
     model.learn(2 * N_STEPS, reset_num_timesteps=True)
-    assert (2 * N_STEPS, None) in spy.resets
+    assert spy.resets[len(_expected_resets(N_STEPS))] == (2 * N_STEPS, [0, 1])
 
 
 def _train(callback_env_count: int | None) -> PPO:
@@ -117,22 +130,51 @@ def test_evaluation_during_learn_does_not_disturb_the_training_streams():
             th.testing.assert_close(a, b)
 
 
-def test_models_without_perlin_rl_noise_are_untouched():
+def test_models_without_perlin_rl_noise_are_untouched_and_callbacks_pass_through():
     model = PPO("MlpPolicy", pendulum_vec([5]), n_steps=8, batch_size=8)
-    mine = RecordWindow(None)
-    _, callback = model._setup_learn(8, mine)
-    assert callback is mine
+    assert not isinstance(model.env, NoiseResetVecEnv)
     noisy = make_model("PPO", pendulum_vec([5]), n_steps=8, batch_size=8)
-    _, callback = noisy._setup_learn(8, mine)
-    kinds = [type(c) for c in callback.callbacks]
-    assert kinds == [NoiseStreamCallback, RecordWindow, CollectionWindowCallback]
+    assert not isinstance(noisy.env, NoiseResetVecEnv)
+    assert isinstance(make_model("SAC", pendulum_vec([5])).env, NoiseResetVecEnv)
+    mine = RecordWindow(None)
+    for each in (model, noisy):
+        _, callback = each._setup_learn(8, mine)
+        assert callback is mine
 
 
-def test_install_is_idempotent():
-    hooked = BaseAlgorithm._setup_learn
-    install_learn_hook()
-    assert BaseAlgorithm._setup_learn is hooked
-    assert not hasattr(hooked.__wrapped__, "__wrapped__")
+def test_sac_predict_between_learns_does_not_move_the_training_streams():
+    spy = SpyNoise((2, 1), seed=0)
+    model = SAC(
+        NoisySACPolicy,
+        pendulum_vec(LIMITS),
+        learning_starts=0,
+        batch_size=8,
+        policy_kwargs={"noise": spy, "net_arch": [8]},
+    )
+    model.learn(4)
+    drawn = len(spy.samples)
+    model.predict(model.get_env().reset().copy(), deterministic=False)
+    assert len(spy.samples) == drawn
+
+
+def test_ppo_after_set_env_still_restarts_but_sac_needs_the_resets_attached_again():
+    spy = SpyNoise((2, 1), seed=0)
+    model = make_model("PPO", pendulum_vec(LIMITS), noise=spy, n_steps=N_STEPS, batch_size=30)
+    model.set_env(pendulum_vec(LIMITS))
+    model.learn(2 * N_STEPS)
+    assert spy.resets == _expected_resets(N_STEPS)
+    spy = SpyNoise((2, 1), seed=0)
+    model = make_model("SAC", pendulum_vec(LIMITS), noise=spy, learning_starts=0, batch_size=8)
+    model.set_env(pendulum_vec(LIMITS))
+    with pytest.raises(ValueError, match=r"call perlin_rl\.sb3\.attach_noise_resets"):
+        model.learn(2 * N_STEPS)
+    attach_noise_resets(model)
+    attach_noise_resets(model)  # a second call wraps nothing more
+    assert not isinstance(model.env.venv, NoiseResetVecEnv)
+    spy.resets.clear()
+    spy.samples.clear()
+    model.learn(2 * N_STEPS)
+    assert spy.resets == _expected_resets(N_STEPS, on_policy=False)
 
 
 def test_rollout_actions_are_the_mean_plus_std_times_the_training_eps():

@@ -1,12 +1,13 @@
+"""JerkMeter: the streaming mean squared jerk, equal to the batch one on every episode."""
+
 import numpy as np
 import pytest
 
-from perlin_rl.metrics import mean_squared_jerk
-from perlin_rl.sb3.smoothness import RunningJerk
+from perlin_rl.metrics import JerkMeter, mean_squared_jerk
 
 
-def _feed(actions: np.ndarray, dones: np.ndarray) -> RunningJerk:
-    jerk = RunningJerk(actions.shape[1])
+def _feed(actions: np.ndarray, dones: np.ndarray, actions_are: str = "acceleration") -> JerkMeter:
+    jerk = JerkMeter(actions.shape[1], actions_are)
     for step_actions, step_dones in zip(actions, dones, strict=True):
         jerk.update(step_actions, step_dones)
     return jerk
@@ -40,7 +41,7 @@ def test_constant_actions_have_zero_jerk_even_with_jumps_at_episode_ends():
 
 
 def test_clear_keeps_the_last_action_and_empty_is_none():
-    jerk = RunningJerk(1)
+    jerk = JerkMeter(1)
     assert jerk.value() is None
     jerk.update(np.array([[0.0]]), np.array([False]))
     jerk.update(np.array([[1.0]]), np.array([False]))
@@ -48,3 +49,32 @@ def test_clear_keeps_the_last_action_and_empty_is_none():
     assert jerk.value() is None
     jerk.update(np.array([[3.0]]), np.array([False]))
     assert jerk.value() == 4.0
+
+
+@pytest.mark.parametrize("actions_are", ["acceleration", "velocity"])
+def test_the_meter_matches_mean_squared_jerk_on_one_episode(actions_are):
+    actions = np.random.default_rng(0).normal(size=(30, 1, 2))
+    meter = _feed(actions, np.zeros((30, 1), dtype=bool), actions_are)
+    assert meter.value() == pytest.approx(mean_squared_jerk(actions, actions_are=actions_are))
+
+
+def test_velocities_take_no_jerk_across_an_episode_end_and_inactive_envs_do_not_count():
+    actions = np.random.default_rng(2).normal(size=(12, 2, 1))
+    dones = np.zeros((12, 2), dtype=bool)
+    dones[5, 0] = True  # env 0: episodes are steps 0..5 and 6..11
+    meter = JerkMeter(2, "velocity")
+    for t in range(12):
+        meter.update(actions[t], dones[t], active=np.array([True, t < 6]))
+    first, second = actions[:6, 0, 0], actions[6:, 0, 0]
+    pooled = (np.sum(np.diff(first, 2) ** 2) + np.sum(np.diff(second, 2) ** 2)) / (4 + 4)
+    assert meter.per_env()[0] == pytest.approx(pooled, rel=1e-12)
+    assert meter.per_env()[1] == pytest.approx(
+        mean_squared_jerk(actions[:6, 1], actions_are="velocity")
+    )
+
+
+def test_an_unknown_action_kind_is_one_line():
+    with pytest.raises(
+        ValueError, match="unknown actions_are 'jerk'; choose one of: acceleration, velocity"
+    ):
+        JerkMeter(1, "jerk")
