@@ -81,6 +81,42 @@ TINY = [
             "bad Ray address 'nohost'",
         ),
         (["sweep", "--noises", "white", "--seeds", "1"], "at least one env"),
+        (
+            ["sweep", "--env", "CartPole-v1", "--noises", "white", "--seeds", "1"],
+            "env 'CartPole-v1': exploration noise needs a continuous Box action space",
+        ),
+        (
+            ["train", "--env", MC, "--noise", "white", "--set", "algo_kwargs.n_steps=-4"],
+            "algo_kwargs.n_steps must be an int > 0, got -4",
+        ),
+        (
+            [
+                "sweep",
+                "--env",
+                MC,
+                "--noises",
+                "white",
+                "--seeds",
+                "1",
+                "--set",
+                "algo_kwargs.batch_size=0",
+            ],
+            "algo_kwargs.batch_size must be an int > 1, got 0",
+        ),
+        (
+            [
+                "sweep",
+                "--env",
+                MC,
+                "--noises",
+                "white",
+                "--seeds",
+                "1",
+                "--set",
+                "noises.1.kind=ou",
+            ],
+            "'1' is not an index of a list of 1 items",
+        ),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, capsys, argv, message):
@@ -88,6 +124,24 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys, argv, message):
     err = capsys.readouterr().err
     assert message in err
     assert err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "out").exists()  # nothing started, nothing written
+
+
+def test_timesteps_take_whole_floats_and_the_help_says_the_rounding(capsys):
+    from perlin_rl.cli import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(
+        ["train", "--env", MC, "--noise", "white", "--timesteps", "1e5", "--out", "x"]
+    )
+    assert args.timesteps == 100_000
+    with pytest.raises(SystemExit):
+        parser.parse_args(["sweep", "--timesteps", "1500.5", "--out", "x"])
+    assert "expected a whole number of steps, got '1500.5'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        parser.parse_args(["sweep", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "rollout boundary" in help_text and "noises.0.noise_kwargs.k_speed=0.1" in help_text
 
 
 def test_a_store_of_another_config_exits_2(tmp_path, capsys):

@@ -66,6 +66,26 @@ def _add_fit_normalizer(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=_run_fit_normalizer)
 
 
+def _steps(text: str) -> int:
+    """Parse a number of steps: an int or an integral float such as 1e5 (argparse type)."""
+    try:
+        value = float(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of steps, got {text!r}"
+        ) from None
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f"expected a whole number of steps, got {text!r}")
+    return int(value)
+
+
+_TIMESTEPS_HELP = (
+    "training steps per run, summed over the envs (default 1e6; 1e5 is fine). Training stops "
+    "at the first rollout boundary at or past it (a multiple of n_steps x n_envs), where the "
+    "final evaluation is logged"
+)
+
+
 def _finish(summary: SweepSummary, out: str) -> int:
     print(
         f"{summary.complete}/{summary.total} runs complete, {summary.failed} failed, "
@@ -81,14 +101,16 @@ def _run_train(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config import import_quietly
 
     import_quietly()
-    from perlin_rl.experiments.config import RunConfig, merge
-    from perlin_rl.experiments.config_parsing import parse_assignments, validate
+    from perlin_rl.experiments.config import RunConfig
+    from perlin_rl.experiments.config_parsing import apply_assignments, validate
+    from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import train
 
     flags = {"env": args.env, "noise": {"kind": args.noise}, "seed": args.seed}
     if args.timesteps is not None:
         flags["timesteps"] = args.timesteps
-    config = validate(RunConfig, merge(flags, parse_assignments(args.set)))
+    config = validate(RunConfig, apply_assignments(flags, args.set))
+    check_action_spaces([config.env])
     try:
         summary = train(config, args.out)
     except KeyboardInterrupt:
@@ -103,8 +125,10 @@ def _add_set_option(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a config key, dotted for nesting (e.g. eval_every=5000, "
-        "algo_kwargs.n_steps=64); values are YAML; repeatable",
+        help="override a config key, dotted for nesting, a number indexing a list (e.g. "
+        "eval_every=5000, algo_kwargs.n_steps=64, noises.0.noise_kwargs.k_speed=0.1 for the "
+        "first of --noises; noise.noise_kwargs.k_speed=0.1 in train); values are YAML; "
+        "repeatable",
     )
 
 
@@ -119,7 +143,7 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--env", required=True, help="env id, e.g. MountainCarContinuous-v0")
     parser.add_argument("--noise", required=True, help="noise kind, e.g. perlin, white, gsde")
     parser.add_argument("--seed", type=int, default=0, help="seed (default 0)")
-    parser.add_argument("--timesteps", type=int, help="training steps (default 1e6)")
+    parser.add_argument("--timesteps", type=_steps, help=_TIMESTEPS_HELP)
     _add_set_option(parser)
     parser.add_argument("--out", required=True, help="output dir")
     parser.set_defaults(func=_run_train)
@@ -132,6 +156,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
 
     import_quietly()
     from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep
 
     noises = None if args.noises is None else [n.strip() for n in args.noises.split(",")]
@@ -143,6 +168,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
         "timesteps": args.timesteps,
     }
     config = build_sweep_config(args.config, values, args.set)
+    check_action_spaces(config.all_envs())
     try:
         summary = run_sweep(
             config,
@@ -174,7 +200,7 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--env", action="extend", nargs="+", help="env id(s) to run")
     parser.add_argument("--noises", help="comma-separated noise kinds, e.g. perlin,white,gsde")
     parser.add_argument("--seeds", type=int, help="number of seeds (seeds 0..N-1)")
-    parser.add_argument("--timesteps", type=int, help="training steps per run")
+    parser.add_argument("--timesteps", type=_steps, help=_TIMESTEPS_HELP)
     parser.add_argument("--config", help="YAML file of the sweep config")
     _add_set_option(parser)
     parser.add_argument("--backend", default="local", help="local (process pool, default) or ray")

@@ -1,21 +1,24 @@
+import re
+
 import pytest
 
 from perlin_rl.experiments.config import RunConfig, SweepConfig, config_hash
-from perlin_rl.experiments.config_parsing import build_sweep_config, parse_assignments, validate
+from perlin_rl.experiments.config_parsing import apply_assignments, build_sweep_config, validate
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
 
 
 def test_assignments_nest_and_parse_yaml_values():
-    parsed = parse_assignments(
-        ["eval_every=500", "algo_kwargs.n_steps=64", "algo_kwargs.policy_kwargs.net_arch=[32, 32]"]
+    parsed = apply_assignments(
+        {},
+        ["eval_every=500", "algo_kwargs.n_steps=64", "algo_kwargs.policy_kwargs.net_arch=[32, 32]"],
     )
     assert parsed == {
         "eval_every": 500,
         "algo_kwargs": {"n_steps": 64, "policy_kwargs": {"net_arch": [32, 32]}},
     }
     with pytest.raises(ValueError, match="--set expects key=value, got 'eval_every'"):
-        parse_assignments(["eval_every"])
+        apply_assignments({}, ["eval_every"])
 
 
 def test_file_then_flags_then_set(tmp_path):
@@ -99,7 +102,14 @@ def test_the_hash_is_stable_and_sensitive():
         ({"n_steps": 5}, "PPO arguments go under algo_kwargs, e.g. algo_kwargs.n_steps"),
         ({"noises": ["perlinn"]}, "unknown noise 'perlinn'; choose one of: white, perlin"),
         ({"suites": ["dmcc"]}, "unknown suite 'dmcc'; choose one of: mountaincar"),
-        ({"envs": ["Nope-v0"]}, "unknown env 'Nope-v0'; use a gymnasium id or one of"),
+        ({"envs": ["Nope-v0"]}, "unknown env 'Nope-v0'; use a gymnasium id, 'module:EnvId'"),
+        ({"envs": ["HalfCheetah-v9"]}, "(did you mean HalfCheetah-v5, HalfCheetah-v4"),
+        ({"envs": ["nope:X-v0"]}, "unknown env 'nope:X-v0': cannot import 'nope'"),
+        ({"algo_kwargs": {"n_steps": -4}}, "algo_kwargs.n_steps must be an int > 0, got -4"),
+        ({"algo_kwargs": {"batch_size": 1}}, "algo_kwargs.batch_size must be an int > 1, got 1"),
+        ({"algo_kwargs": {"gamma": 1.5}}, "algo_kwargs.gamma must be a number in [0, 1]"),
+        ({"algo_kwargs": {"n_steps": 1}, "n_envs": 1}, "n_steps * n_envs must be > 1"),
+        ({"timesteps": 1.5e3 + 0.5}, "bad value 1500.5 for config key 'timesteps'"),
         ({"seeds": 0}, "the number of seeds must be > 0, got 0"),
         ({"seeds": [1, -1]}, "seeds must be distinct and >= 0"),
         ({"timesteps": 0}, "bad value 0 for config key 'timesteps'"),
@@ -112,7 +122,7 @@ def test_the_hash_is_stable_and_sensitive():
     ],
 )
 def test_bad_values_name_the_key_and_the_choices(changes, message):
-    with pytest.raises(ValueError, match=message.replace("(", r"\(")) as caught:
+    with pytest.raises(ValueError, match=re.escape(message)) as caught:
         validate(SweepConfig, {**GRID, **changes})
     assert "\n" not in str(caught.value)
 
@@ -124,3 +134,36 @@ def test_a_bad_yaml_file_is_one_line_error(tmp_path):
         build_sweep_config(path)
     with pytest.raises(ValueError, match="cannot read config"):
         build_sweep_config(tmp_path / "missing.yaml")
+
+
+def test_unknown_env_errors_are_short_and_list_the_suites():
+    with pytest.raises(ValueError) as caught:
+        validate(SweepConfig, {**GRID, "envs": ["Nope-v0"]})
+    assert len(str(caught.value)) < 300 and str(caught.value).endswith(
+        "mujocomaze, dmc, pybullet, metaworld"
+    )
+
+
+def test_module_env_ids_are_accepted_like_make_env_does():
+    config = validate(SweepConfig, {**GRID, "envs": ["gymnasium_robotics:FetchReach-v4"]})
+    assert config.runs()[0].suite == "base"
+
+
+def test_indexed_set_keys_reach_a_noise_arm_given_by_flag_or_file(tmp_path):
+    config = build_sweep_config(
+        None,
+        {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 1},
+        ["noises.0.noise_kwargs.k_speed=0.1"],
+    )
+    assert [(n.name, n.kind, n.noise_kwargs) for n in config.noises] == [
+        ("perlin", "perlin", {"k_speed": 0.1}),
+        ("white", "white", {}),
+    ]
+    assert config.runs()[0].resolved_noise_kwargs() == {"k_speed": 0.1}
+    with pytest.raises(ValueError, match="'2' is not an index of a list of 2 items; choose one"):
+        build_sweep_config(None, {"noises": ["perlin", "white"]}, ["noises.2.kind=ou"])
+
+
+def test_whole_number_floats_are_steps():
+    config = validate(SweepConfig, {**GRID, "timesteps": 1e5, "eval_every": "2e3"})
+    assert (config.timesteps, config.eval_every) == (100_000, 2000)

@@ -49,3 +49,12 @@ def test_evaluations_do_not_change_the_training():
     rarely = run_training(validate(RunConfig, {**base, "eval_every": 10**6}))
     assert len([r for r in often if r.kind == "eval"]) == 5
     assert [r for r in often if r.kind == "train"] == [r for r in rarely if r.kind == "train"]
+
+
+@pytest.mark.slow
+def test_a_budget_off_the_rollout_grid_ends_the_curve_in_one_final_evaluation():
+    # 4 envs x 64 steps: training stops at 1024, past the budget of 1000; the evaluation
+    # scheduled at 1000 is the final one, at 1024, not a second point beside it.
+    config = validate(RunConfig, {**CONFIG, "timesteps": 1000, "save_model": False})
+    records = run_training(config, None)
+    assert [r.timestep for r in records if r.kind == "eval"] == [0, 512, 1024]

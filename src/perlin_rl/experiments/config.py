@@ -7,26 +7,24 @@ A run is one (env, noise, seed) with its settings; YAML files and `--set` are re
 from __future__ import annotations
 
 import contextlib
+import difflib
 import hashlib
-import inspect
+import importlib
 import io
 import json
 import re
 from collections.abc import Iterable, Mapping
-from functools import cache
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from perlin_rl.experiments.ppo_arguments import (
+    check_ppo_ranges,
+    policy_arguments,
+    ppo_arguments,
+)
+
 _NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
-# Arguments of PPO that the harness sets itself, so a config may not.
-_RESERVED_PPO_ARGS = frozenset(
-    {"self", "policy", "env", "seed", "tensorboard_log", "verbose", "_init_setup_model"}
-    | {"use_sde", "sde_sample_freq"}
-)
-_RESERVED_POLICY_ARGS = frozenset(
-    {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
-)
 
 
 def import_quietly() -> None:
@@ -41,34 +39,14 @@ def import_quietly() -> None:
         import perlin_rl.sb3  # noqa: F401
 
 
-@cache
-def ppo_arguments() -> tuple[str, ...]:
-    """Return the PPO arguments a config may set in `algo_kwargs`.
-
-    :return: the names of `stable_baselines3.PPO.__init__` minus those the harness sets
-    """
-    from stable_baselines3 import PPO
-
-    return tuple(p for p in inspect.signature(PPO).parameters if p not in _RESERVED_PPO_ARGS)
-
-
-@cache
-def policy_arguments() -> tuple[str, ...]:
-    """Return the policy arguments a config may set in `algo_kwargs.policy_kwargs`.
-
-    :return: the names of `ActorCriticPolicy.__init__` minus those the harness sets
-    """
-    from stable_baselines3.common.policies import ActorCriticPolicy
-
-    names = inspect.signature(ActorCriticPolicy).parameters
-    return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
-
-
 def check_env(env_id: str) -> None:
-    """Check that an env id names a suite's env or a registered gymnasium env.
+    """Check that an env id names a suite's env, a gymnasium id or a `module:EnvId`.
 
-    :param env_id: `"<suite>/<task>"` or a gymnasium id
-    :raises ValueError: naming the id and the suites' ids
+    A `module:EnvId` (gymnasium's form, which `make_env` accepts) imports the module, which
+    registers the env, and then needs EnvId in gymnasium's registry.
+
+    :param env_id: `"<suite>/<task>"`, a gymnasium id or `"module:EnvId"`
+    :raises ValueError: naming the id, the nearest known ids and the suites
     """
     import gymnasium
 
@@ -76,9 +54,25 @@ def check_env(env_id: str) -> None:
     from perlin_rl.envs.suites import resolve
 
     suite, _ = resolve(env_id)
-    if suite is None and env_id not in gymnasium.registry:
-        known = ", ".join(env for envs in SUITES.values() for env in envs)
-        raise ValueError(f"unknown env {env_id!r}; use a gymnasium id or one of: {known}")
+    if suite is not None or env_id in gymnasium.registry:
+        return
+    module, sep, name = env_id.rpartition(":")
+    if sep:
+        try:
+            importlib.import_module(module)
+        except ImportError as error:
+            raise ValueError(
+                f"unknown env {env_id!r}: cannot import {module!r} ({error})"
+            ) from None
+        if name in gymnasium.registry:
+            return
+    known = [env for envs in SUITES.values() for env in envs] + list(gymnasium.registry)
+    close = difflib.get_close_matches(name if sep else env_id, known, n=3, cutoff=0.8)
+    hint = f" (did you mean {', '.join(close)}?)" if close else ""
+    raise ValueError(
+        f"unknown env {env_id!r}{hint}; use a gymnasium id, 'module:EnvId', or an env of a "
+        f"suite (see docs/envs.md), choose one of the suites: {', '.join(SUITES)}"
+    )
 
 
 def _choose(kind: str, value: object, allowed: Iterable[str]) -> ValueError:
@@ -160,6 +154,24 @@ class RunSettings(BaseModel):
     normalize: bool | None = None
     save_model: bool = False
     samples: str = "total"
+
+    @field_validator("timesteps", "eval_every", mode="before")
+    @classmethod
+    def _integral(cls, value: Any) -> Any:
+        # 1e5 (a float on the command line, a string in YAML 1.1) is a whole number of steps.
+        if isinstance(value, str):
+            try:
+                value = float(value.replace("_", ""))
+            except ValueError:
+                return value
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        return value
+
+    @model_validator(mode="after")
+    def _check_ppo_ranges(self) -> RunSettings:
+        check_ppo_ranges(self.algo_kwargs, self.n_envs)
+        return self
 
     @field_validator("algo_kwargs")
     @classmethod

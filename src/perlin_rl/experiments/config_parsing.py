@@ -5,6 +5,7 @@ The models themselves live in `config`; this module turns user input into them.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
@@ -12,37 +13,69 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from perlin_rl.experiments.config import NoiseSpec, RunSettings, SweepConfig, merge, ppo_arguments
+from perlin_rl.experiments.config import NoiseSpec, RunSettings, SweepConfig, merge
+from perlin_rl.experiments.ppo_arguments import ppo_arguments
 
 ModelT = TypeVar("ModelT", bound=RunSettings)
 
 
-def parse_assignments(assignments: Sequence[str]) -> dict[str, Any]:
-    """Parse `--set key=value` assignments into a nested dict.
+def apply_assignments(raw: Mapping[str, Any], assignments: Sequence[str]) -> dict[str, Any]:
+    """Apply `--set key=value` overrides to a raw config, in order.
 
-    Dotted keys nest (`algo_kwargs.n_steps=64`); values are YAML (`64` is an int, `[64, 64]`
-    a list, `true` a bool, anything else a string).
+    Dotted keys nest (`algo_kwargs.n_steps=64`); a number indexes a list given before it, in
+    the file or by a flag (`noises.0.noise_kwargs.k_speed=0.1` sets the first noise arm's
+    k_speed; an arm given as a plain kind, `perlin`, becomes `{kind: perlin}` first). Values are
+    YAML (`64` is an int, `[64, 64]` a list, `true` a bool, anything else a string).
 
+    :param raw: the config so far (not changed)
     :param assignments: the `key=value` strings
-    :return: the nested dict of the values
+    :return: a new config mapping with the values set
     """
-    result: dict[str, Any] = {}
+    result = copy.deepcopy(dict(raw))
     for assignment in assignments:
         key, sep, text = assignment.partition("=")
-        if not sep or not key.strip():
+        key = key.strip()
+        if not sep or not key:
             raise ValueError(f"--set expects key=value, got {assignment!r}")
         try:
             value = yaml.safe_load(text) if text.strip() else ""
         except yaml.YAMLError:
             raise ValueError(f"--set {key}: cannot parse value {text!r}") from None
-        *parents, leaf = key.strip().split(".")
-        node = result
-        for parent in parents:
-            node = node.setdefault(parent, {})
-            if not isinstance(node, dict):
-                raise ValueError(f"--set {key}: {parent!r} is set to a value and a mapping")
-        node[leaf] = value
+        *parents, leaf = key.split(".")
+        node: Any = result
+        for depth, part in enumerate(parents):
+            node = _child(node, part, key, parents[:depth])
+        _put(node, leaf, value, key)
     return result
+
+
+def _index(node: list[Any], part: str, key: str) -> int:
+    if not part.isdigit() or int(part) >= len(node):
+        raise ValueError(
+            f"--set {key}: {part!r} is not an index of a list of {len(node)} items; choose one "
+            f"of: {', '.join(map(str, range(len(node))))}"
+        )
+    return int(part)
+
+
+def _child(node: Any, part: str, key: str, path: list[str]) -> Any:
+    if isinstance(node, list):
+        position = _index(node, part, key)
+        if path == ["noises"] and isinstance(node[position], str):
+            node[position] = {"kind": node[position]}
+        child = node[position]
+    else:
+        child = node.setdefault(part, {})
+    if not isinstance(child, dict | list):
+        raise ValueError(f"--set {key}: {part!r} is set to a value and a mapping")
+    return child
+
+
+def _put(node: Any, leaf: str, value: Any, key: str) -> None:
+    if isinstance(node, list):
+        node[_index(node, leaf, key)] = value
+    else:
+        node[leaf] = value
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
@@ -78,8 +111,7 @@ def build_sweep_config(
     """
     raw = load_yaml(file) if file is not None else {}
     raw = merge(raw, {key: value for key, value in (values or {}).items() if value is not None})
-    raw = merge(raw, parse_assignments(assignments))
-    return validate(SweepConfig, raw)
+    return validate(SweepConfig, apply_assignments(raw, assignments))
 
 
 def validate(model: type[ModelT], raw: Mapping[str, Any]) -> ModelT:

@@ -13,6 +13,7 @@ from stable_baselines3.common.vec_env import VecEnv, sync_envs_normalization
 
 from perlin_rl.experiments.store import EvalRecord
 from perlin_rl.metrics import JerkMeter
+from perlin_rl.sb3.callbacks import MSJ_KEY, STD_KEY, exploration_std
 
 
 def _mean(values: list[float]) -> float | None:
@@ -69,19 +70,32 @@ class EvaluationCallback(BaseCallback):
     An evaluation runs `episodes` episodes with the deterministic policy (return, success)
     and as many with the noisy one (return, MSJ of its executed actions), on the eval envs,
     whose observation normalisation is synced from the training envs first. There is one at
-    the start, one each `eval_every` steps and one at the end. Each rollout adds a "train"
-    record: the returns and successes of the training episodes that ended in it and the MSJ
-    of its executed actions.
+    the start, one each `eval_every` steps before `timesteps`, and one at the end: training
+    stops at the first rollout boundary at or past `timesteps`, and a scheduled evaluation
+    that falls in that last stretch is the final one, so a curve ends in one point. Each
+    rollout adds a "train" record: the returns and successes of the training episodes that
+    ended in it and the MSJ of its executed actions (also logged as `rollout/action_msj`,
+    beside `rollout/policy_std`).
 
     :param eval_env: the evaluation envs (a VecNormalize with `training=False` and
         `norm_reward=False` when the training envs normalise)
     :param eval_every: steps between evaluations (> 0)
     :param episodes: episodes per evaluation and policy (> 0)
     :param actions_are: "acceleration" or "velocity", for the MSJ
+    :param timesteps: the training budget `learn` was given (None: no budget, evaluate on
+        schedule until the end)
     """
 
-    def __init__(self, eval_env: VecEnv, eval_every: int, episodes: int, actions_are: str) -> None:
+    def __init__(
+        self,
+        eval_env: VecEnv,
+        eval_every: int,
+        episodes: int,
+        actions_are: str,
+        timesteps: int | None = None,
+    ) -> None:
         super().__init__()
+        self.timesteps = timesteps
         self.eval_env = eval_env
         self.eval_every = eval_every
         self.episodes = episodes
@@ -130,11 +144,18 @@ class EvaluationCallback(BaseCallback):
                 self._episode_returns.append(float(info["episode"]["r"]))
             if "is_success" in info:
                 self._episode_successes.append(bool(info["is_success"]))
-        if self.num_timesteps >= self._next_eval:
+        before_end = self.timesteps is None or self.num_timesteps < self.timesteps
+        if self.num_timesteps >= self._next_eval and before_end:
             self._evaluate()
         return True
 
     def _on_rollout_end(self) -> None:
+        msj = self._meter.value()
+        if msj is not None:
+            self.logger.record(MSJ_KEY, msj)
+        std = exploration_std(self.model)
+        if std is not None:
+            self.logger.record(STD_KEY, std)
         self.records.append(
             EvalRecord(
                 timestep=self.num_timesteps,
@@ -143,7 +164,7 @@ class EvaluationCallback(BaseCallback):
                 return_std=_std(self._episode_returns),
                 stochastic_return_mean=None,
                 success_rate=_mean([float(s) for s in self._episode_successes]),
-                msj=self._meter.value(),
+                msj=msj,
                 episodes=len(self._episode_returns),
             )
         )

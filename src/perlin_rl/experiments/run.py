@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 import shutil
 import warnings
+from collections.abc import Iterable
 from pathlib import Path
 
 import torch
@@ -31,6 +32,29 @@ def run_dir_name(run_id: str) -> str:
     :return: e.g. "dmc_cartpole-swingup_sparse__perlin__3"
     """
     return re.sub(r"[^A-Za-z0-9_.+-]", "_", run_id.replace(":", "__"))
+
+
+def check_action_spaces(env_ids: Iterable[str]) -> None:
+    """Check, before any run starts, that every env has the continuous Box actions noise needs.
+
+    Builds one copy of each env (and closes it), so that a sweep over a Discrete env fails in
+    one line before a worker starts or the store holds a row.
+
+    :param env_ids: the env ids of a sweep or a train run
+    :raises ValueError: naming the env and its action space
+    """
+    import_quietly()
+    from perlin_rl.envs import make_single_env
+    from perlin_rl.sb3.policies import check_box_action_space
+
+    for env_id in dict.fromkeys(env_ids):
+        env = make_single_env(env_id)
+        try:
+            check_box_action_space(env.action_space)
+        except ValueError as error:
+            raise ValueError(f"env {env_id!r}: {error}") from None
+        finally:
+            env.close()
 
 
 def run_training(
@@ -84,7 +108,11 @@ def run_training(
             shutil.rmtree(tb_dir, ignore_errors=True)
             model.set_logger(configure(str(tb_dir), ["tensorboard"]))
         callback = EvaluationCallback(
-            eval_env, config.eval_every, config.eval_episodes, actions_are(config.env)
+            eval_env,
+            config.eval_every,
+            config.eval_episodes,
+            actions_are(config.env),
+            timesteps=config.timesteps,
         )
         with warnings.catch_warnings():
             # SB3's progress bar is tqdm.rich, which warns that it is experimental.
