@@ -3,8 +3,9 @@
 White, perlin, pink and gSDE through ``make_model``, plus SB3's plain ``MlpPolicy`` as the
 reference without perlin-rl, side by side in one process on MountainCarContinuous-v0 (1 action
 dim) and HalfCheetah-v5 (6 dims), 4 envs, the paper's base hyper-parameters (appendix C,
-table 1). Repeats are interleaved so load from other processes hits every variant alike.
-Run: ``.venv/bin/python bench/training_overhead.py [--repeats 7] [--rollouts 3]``.
+table 1). Repeats are interleaved so load from other processes hits every variant alike, and
+every ratio is against plain SB3. Run: ``.venv/bin/python bench/training_overhead.py
+[--repeats 7] [--rollouts 3] [--variants "sb3 MlpPolicy,white,perlin"]``.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from perlin_rl.sb3 import make_model
 
 ENVS = ("MountainCarContinuous-v0", "HalfCheetah-v5")
+REFERENCE = "sb3 MlpPolicy"
 N_ENVS = 4
 # Table 1: 2048 samples per rollout over 4 envs, batch 128, 10 epochs; gSDE 20 epochs, batch 2048.
 BASE = {
@@ -121,14 +123,23 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="interleaved runs per variant")
     parser.add_argument("--rollouts", type=int, default=3, help="PPO iterations per run")
+    parser.add_argument(
+        "--variants", help=f"comma-separated variants to run (default all; {REFERENCE} always)"
+    )
     args = parser.parse_args()
     # SB3's advice for MLP policies on CPU; on a shared machine more threads only contend.
     th.set_num_threads(1)
     builds = variants()
+    if args.variants:
+        chosen = {REFERENCE, *(name.strip() for name in args.variants.split(","))}
+        unknown = sorted(chosen - set(builds))
+        if unknown:
+            parser.error(f"unknown variants {unknown}; choose one of: {', '.join(builds)}")
+        builds = {name: build for name, build in builds.items() if name in chosen}
     load_before = os.getloadavg()
     runs: dict[tuple[str, str], list[Run]] = {}
     for env_id in ENVS:
-        timed_run(builds["white"], env_id, seed=0, rollouts=1)  # warm-up, not counted
+        timed_run(builds[REFERENCE], env_id, seed=0, rollouts=1)  # warm-up, not counted
         names = list(builds)
         for repeat in range(args.repeats):
             # Rotate the order so no variant always runs first (or last) in a round.
@@ -145,8 +156,8 @@ def main() -> None:
         "collected alone; best run of each\n"
     )
     print(
-        "| env | noise | steps/s, CPU time | vs white | steps/s, wall | vs white "
-        "| collection only, steps/s, CPU time | vs white |"
+        "| env | noise | steps/s, CPU time | vs sb3 | steps/s, wall | vs sb3 "
+        "| collection only, steps/s, CPU time | vs sb3 |"
     )
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     collected = BASE["n_steps"] * N_ENVS
@@ -161,10 +172,10 @@ def main() -> None:
             )
             for name in builds
         }
-        white = rates["white"]
+        sb3 = rates[REFERENCE]
         for name, rate in rates.items():
             cells = [env_id, name]
-            for value, reference in zip(rate, white, strict=True):
+            for value, reference in zip(rate, sb3, strict=True):
                 cells += [f"{value:.0f}", f"{value / reference:.3f}"]
             print("| " + " | ".join(cells) + " |")
 

@@ -50,6 +50,16 @@ class RecordWindow(BaseCallback):
         return True
 
 
+def _sac(spy: SpyNoise) -> SAC:
+    return SAC(
+        NoisySACPolicy,
+        pendulum_vec(LIMITS),
+        learning_starts=0,
+        batch_size=8,
+        policy_kwargs={"noise": spy, "net_arch": [8]},
+    )
+
+
 def test_the_sb3_way_resets_each_env_stream_at_its_episode_end_with_user_callbacks():
     spy = SpyNoise((2, 1), seed=0)
     model = PPO(
@@ -70,13 +80,7 @@ def test_the_sb3_way_resets_each_env_stream_at_its_episode_end_with_user_callbac
 
 def test_sac_draws_one_training_step_per_env_step_and_none_for_its_gradient_steps():
     spy = SpyNoise((2, 1), seed=0)
-    model = SAC(
-        NoisySACPolicy,
-        pendulum_vec(LIMITS),
-        learning_starts=0,
-        batch_size=8,
-        policy_kwargs={"noise": spy, "net_arch": [8]},
-    )
+    model = _sac(spy)
     model.learn(2 * N_STEPS)
     assert spy.resets == _expected_resets(N_STEPS, on_policy=False)
     assert len(spy.samples) == N_STEPS
@@ -144,13 +148,7 @@ def test_models_without_perlin_rl_noise_are_untouched_and_callbacks_pass_through
 
 def test_sac_predict_between_learns_does_not_move_the_training_streams():
     spy = SpyNoise((2, 1), seed=0)
-    model = SAC(
-        NoisySACPolicy,
-        pendulum_vec(LIMITS),
-        learning_starts=0,
-        batch_size=8,
-        policy_kwargs={"noise": spy, "net_arch": [8]},
-    )
+    model = _sac(spy)
     model.learn(4)
     drawn = len(spy.samples)
     model.predict(model.get_env().reset().copy(), deterministic=False)

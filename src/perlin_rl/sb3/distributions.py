@@ -21,7 +21,11 @@ def _perturbed_mean(distribution: th.distributions.Normal, streams: NoiseStreams
     (the reparameterisation of ``rsample``).
     """
     mean = distribution.mean
-    eps = th.as_tensor(streams.draw(mean.shape[0]), dtype=mean.dtype, device=mean.device)
+    # from_numpy shares the draw's memory (about 1 us against 7 for as_tensor with a dtype);
+    # the sum below is a new tensor, so nothing keeps pointing into the noise's buffer.
+    eps = th.from_numpy(streams.draw(mean.shape[0]))
+    if eps.dtype != mean.dtype or eps.device != mean.device:
+        eps = eps.to(device=mean.device, dtype=mean.dtype)
     return mean + distribution.stddev * eps
 
 

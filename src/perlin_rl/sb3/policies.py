@@ -135,6 +135,10 @@ class NoisyPolicyMixin:
     def _attach(self, algorithm: BaseAlgorithm) -> None:
         """Connect the streams to the algorithm that builds the policy, before its first learn."""
 
+    def _collects(self, observation: Any) -> bool:
+        """Tell whether a ``predict`` on ``observation`` is the algorithm's own collection call."""
+        return False
+
     def _builder(self) -> BaseAlgorithm | None:
         """Return the algorithm that built the policy, if it still exists."""
         return None if self._algorithm is None else self._algorithm()
@@ -183,7 +187,11 @@ class NoisyPolicyMixin:
             starts = np.asarray(episode_start, dtype=bool).reshape(-1)
             if starts.any():
                 self.noise_streams.reset_for_call(starts.size, np.flatnonzero(starts))
-        return super().predict(observation, state, episode_start, deterministic)  # type: ignore[misc]
+        self.noise_streams.collecting = self._collects(observation)
+        try:
+            return super().predict(observation, state, episode_start, deterministic)  # type: ignore[misc]
+        finally:
+            self.noise_streams.collecting = False
 
 
 class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
@@ -256,6 +264,13 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
     def _attach(self, algorithm: BaseAlgorithm) -> None:
         attach_noise_resets(algorithm, self.noise_streams)
 
+    def _collects(self, observation: Any) -> bool:
+        algorithm = self._builder()
+        if algorithm is None or observation is not algorithm._last_obs:
+            return False
+        self._check_resets_attached()
+        return True
+
     def _check_resets_attached(self) -> None:
         """Refuse to collect on a training env that does not restart the noise at episode ends."""
         algorithm = self._builder()
@@ -267,28 +282,3 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
                 "the model's training env does not restart the noise at episode ends (it was "
                 "replaced, e.g. by model.set_env); call perlin_rl.sb3.attach_noise_resets(model)"
             )
-
-    def predict(
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """Predict as the mixin does; SAC's own collection call draws from the training streams.
-
-        :param observation: the input observation
-        :param state: the last hidden states (unused)
-        :param episode_start: which rows start an episode
-        :param deterministic: whether to return the mean action
-        :return: the actions and the (unchanged) state
-        """
-        algorithm = self._builder()
-        collecting = algorithm is not None and observation is algorithm._last_obs
-        if collecting:
-            self._check_resets_attached()
-        self.noise_streams.collecting = collecting
-        try:
-            return super().predict(observation, state, episode_start, deterministic)
-        finally:
-            self.noise_streams.collecting = False
