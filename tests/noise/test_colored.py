@@ -76,3 +76,39 @@ def test_bad_parameters():
     for kind in ("pink", "halfbeta", "colored"):
         with pytest.raises(ValueError, match="seq_len must be an integer >= 2"):
             make_noise(kind, 3, seq_len=1)
+
+
+@pytest.mark.parametrize("kind", ["pink", "halfbeta"])
+def test_colorednoise_variance_is_the_packages_own(kind):
+    # 128 sequences of 2048 steps at the package's scale: E[x^2] = colorednoise_variance
+    # (1.07 for pink); the pooled mean square has sd <= 0.053 as above, bound 5 sd.
+    beta = {"pink": 1.0, "halfbeta": 0.5}[kind]
+    proc = make_noise(kind, (64, 2), seed=4, seq_len=2048, variance="colorednoise")
+    x = run(proc, 2048).astype(np.float64)
+    assert abs(np.mean(x**2) - colorednoise_variance(beta, 2048)) < 0.27
+    unit = make_noise(kind, (64, 2), seed=4, seq_len=2048)
+    ratio = np.sqrt(colorednoise_variance(beta, 2048))
+    np.testing.assert_allclose(run(unit, 5) * ratio, x[:5], rtol=1e-5)
+
+
+def test_restart_never_draws_once_and_cycles():
+    proc = make_noise("pink", (3, 2), seed=5, seq_len=16, restart="never")
+    first = run(proc, 16)
+    proc.reset()
+    proc.reset([0])
+    np.testing.assert_array_equal(run(proc, 32), np.concatenate([first, first]))
+    assert proc.params == {"seq_len": 16, "restart": "never"}
+    clone = make_noise("pink", (3, 2), seed=0, **proc.params)
+    clone.load_state_dict(proc.state_dict())
+    np.testing.assert_array_equal(run(clone, 20), run(proc, 20))
+    # The default redraws at the end of a sequence and at a reset.
+    episodic = make_noise("pink", (3, 2), seed=5, seq_len=16)
+    np.testing.assert_array_equal(run(episodic, 16), first)
+    assert not np.allclose(run(episodic, 16), first)
+
+
+def test_unknown_variance_names_the_choices():
+    with pytest.raises(
+        ValueError, match="unknown variance 'one'; choose one of: unit, colorednoise"
+    ):
+        make_noise("colored", 2, variance="one")

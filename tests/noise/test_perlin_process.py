@@ -8,7 +8,7 @@ import pytest
 from scipy import stats
 
 from perlin_rl.noise import make_noise, perlin
-from perlin_rl.noise.lines import line_points
+from perlin_rl.noise.lines import line_points, line_values
 from perlin_rl.noise.normalize import get_normalizer
 
 from .helpers import lag1, run
@@ -103,3 +103,60 @@ def test_bad_parameters():
         ValueError, match="unknown normalize 'gauss'; choose one of: poly, quantile"
     ):
         make_noise("perlin", 3, normalize="gauss")
+
+
+def test_constant_normalize_divides_by_pi_over_20():
+    proc = make_noise("perlin", (2, 3), seed=4, normalize="constant", field="perlin-noise")
+    seeds = proc.state_dict()["episode_seeds"][:, 0]
+    raw = line_values(seeds, np.zeros(2, np.int64), 50, 0.33, math.pi - 3, 3, "perlin-noise")
+    np.testing.assert_allclose(run(proc, 50), raw / (math.pi / 20), rtol=1e-6)
+
+
+def test_package_field_with_constant_normalize_has_the_package_variance():
+    # 64 streams x 2000 steps, n_eff >= 18000 (see above): sd of the variance about 0.015.
+    # The package's value is 0.97 (tests/noise/test_fields.py); the paper field's is 1.40.
+    x = run(make_noise("perlin", (16, 4), seed=5, normalize="constant", field="perlin-noise"), 2000)
+    assert abs(x.var() - 0.97) < 0.06
+    y = run(make_noise("perlin", (16, 4), seed=5, normalize="constant"), 2000)
+    assert abs(y.var() - 1.40) < 0.08
+
+
+@pytest.mark.parametrize("normalize", ["poly", "quantile"])
+def test_fitted_normalisers_of_the_package_field_give_unit_variance(normalize):
+    x = run(make_noise("perlin", (16, 4), seed=6, normalize=normalize, field="perlin-noise"), 2000)
+    assert abs(x.mean()) < 0.04
+    assert abs(x.std() - 1) < 0.03
+
+
+@pytest.mark.parametrize("kind", ["perlin", "harmonic_perlin", "dirty_perlin"])
+def test_restart_never_ignores_resets_and_runs_one_step_counter(kind):
+    proc = make_noise(kind, (3, 2), seed=7, restart="never")
+    twin = make_noise(kind, (3, 2), seed=7, restart="never")
+    first = run(proc, 40)
+    proc.reset([1])
+    proc.reset()
+    assert np.array_equal(proc.state_dict()["steps"], [40, 40, 40])
+    np.testing.assert_array_equal(np.concatenate([first, run(proc, 60)]), run(twin, 100))
+    with pytest.raises(ValueError, match="reset indices"):
+        proc.reset([5])
+    # Without the option a reset restarts, so the option changes something.
+    episodic = make_noise(kind, (3, 2), seed=7)
+    run(episodic, 40)
+    episodic.reset([1])
+    assert np.array_equal(episodic.state_dict()["steps"], [40, 0, 40])
+
+
+def test_restart_never_state_round_trips():
+    proc = make_noise("perlin", (2, 2), seed=8, restart="never", field="perlin-noise")
+    run(proc, 30)
+    state = proc.state_dict()
+    clone = make_noise("perlin", (2, 2), seed=0, **proc.params)
+    clone.load_state_dict(state)
+    np.testing.assert_array_equal(run(clone, 20), run(proc, 20))
+    with pytest.raises(ValueError, match="state_dict has params"):
+        make_noise("perlin", (2, 2), seed=0).load_state_dict(state)
+
+
+def test_unknown_restart_names_the_modes():
+    with pytest.raises(ValueError, match="unknown restart 'always'; choose one of: episode, never"):
+        make_noise("perlin", 2, restart="always")

@@ -19,13 +19,22 @@ def test_noise_kinds():
     }
 
 
+# The options of issue 11 appear in `params` only when set, so older snapshots stay valid.
+_SET_ONLY = {"field": "perlin-noise", "restart": "never", "variance": "colorednoise"}
+
+
 def test_noise_params():
     assert noise_params("white") == ()
-    assert noise_params("perlin") == ("k_speed", "k_offset", "normalize")
-    assert noise_params("pink") == ("seq_len",)
-    assert noise_params("colored") == ("beta", "seq_len")
+    assert noise_params("perlin") == ("k_speed", "k_offset", "normalize", "field", "restart")
+    assert noise_params("pink") == ("seq_len", "restart", "variance")
+    assert noise_params("colored") == ("beta", "seq_len", "restart", "variance")
     for kind in NOISE_KINDS:
-        assert set(make_noise(kind, 2, seed=0).params) == set(noise_params(kind))
+        names = set(noise_params(kind))
+        options = {name: value for name, value in _SET_ONLY.items() if name in names}
+        assert set(make_noise(kind, 2, seed=0).params) == names - set(options)
+        proc = make_noise(kind, 2, seed=0, **options)
+        assert set(proc.params) == names
+        assert make_noise(kind, 2, seed=0, **proc.params).params == proc.params
 
 
 def test_unknown_kind_lists_the_kinds():

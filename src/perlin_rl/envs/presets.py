@@ -12,6 +12,7 @@ from typing import Any, Literal, get_args
 from torch import nn
 
 from perlin_rl.envs.suites import BASE, SUITE_SPECS
+from perlin_rl.noise.perlin_process import DEFAULT_K_SPEED
 
 PAPER_NOISES = ("perlin", "white", "gsde", "pink", "halfbeta")
 """The five noises of the paper's tables, one column each."""
@@ -51,7 +52,7 @@ class PresetTable:
     clip_range: float | None
     max_grad_norm: float
     initial_std: float
-    k_speed: float = 0.33
+    k_speed: float = DEFAULT_K_SPEED
     ent_coef: float = 0.0
     norm_obs: bool = True
     norm_reward: bool = True

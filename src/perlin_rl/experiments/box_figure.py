@@ -12,13 +12,17 @@ import numpy as np
 from perlin_rl.envs.exploration_box import ExplorationBox
 from perlin_rl.metrics import coverage
 from perlin_rl.noise import make_noise
+from perlin_rl.noise.perlin_process import DEFAULT_K_SPEED
 
 BOX_NOISES = ("white", "pink", "halfbeta", "perlin")
 """The noises of figure 1, in its panel order (halfbeta added, as in the paper's baselines)."""
 
 
 def box_trajectories(
-    kinds: tuple[str, ...] = BOX_NOISES, steps: int = 1000, seed: int = 0, k_speed: float = 0.33
+    kinds: tuple[str, ...] = BOX_NOISES,
+    steps: int = 1000,
+    seed: int = 0,
+    k_speed: float = DEFAULT_K_SPEED,
 ) -> dict[str, np.ndarray]:
     """Drive the exploration box with each noise from the centre, the noise value the action.
 
@@ -50,7 +54,11 @@ def box_trajectories(
 
 
 def write_box_figure(
-    out_path: str | Path, steps: int = 1000, seed: int = 0, bins: int = 20, k_speed: float = 0.33
+    out_path: str | Path,
+    steps: int = 1000,
+    seed: int = 0,
+    bins: int = 20,
+    k_speed: float = DEFAULT_K_SPEED,
 ) -> dict[str, float]:
     """Write figure 1's analogue as a PNG: one panel per noise, its coverage in the title.
 

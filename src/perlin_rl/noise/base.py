@@ -15,6 +15,23 @@ import numpy as np
 
 from perlin_rl.noise.perlin import check_seed
 
+# "episode": reset() starts the envs named afresh (a new episode, new randomness).
+# "never": the published code's way: the noise is drawn once and runs on across episode ends,
+# one step counter for all envs; reset() only checks its indices.
+RESTART_MODES = ("episode", "never")
+DEFAULT_RESTART = "episode"
+
+
+def check_restart(restart: object) -> str:
+    """Return `restart` if it names a restart mode, else raise ValueError.
+
+    :param restart: the candidate mode
+    :return: the mode
+    """
+    if restart not in RESTART_MODES:
+        raise ValueError(f"unknown restart {restart!r}; choose one of: {', '.join(RESTART_MODES)}")
+    return str(restart)
+
 
 def check_shape(shape: object) -> tuple[int, ...]:
     """Return `shape` as a tuple of positive ints, or raise ValueError.

@@ -12,9 +12,20 @@ from typing import Any
 import colorednoise
 import numpy as np
 
-from perlin_rl.noise.base import NoiseProcess, check_int_at_least
+from perlin_rl.noise.base import (
+    DEFAULT_RESTART,
+    NoiseProcess,
+    check_int_at_least,
+    check_restart,
+)
 
 DEFAULT_SEQ_LEN = 1000
+# The published code's sequence length: one sequence of 2^14 steps per env and dimension.
+PUBLISHED_SEQ_LEN = 2**14
+# "unit": sequences divided by their exact expected std; "colorednoise": the package's own
+# scale (variance `colorednoise_variance(beta, seq_len)`, 1.07 for pink at 16384 steps).
+VARIANCES = ("unit", "colorednoise")
+DEFAULT_VARIANCE = "unit"
 
 
 def colorednoise_variance(beta: float, seq_len: int) -> float:
@@ -46,12 +57,18 @@ class ColoredNoise(NoiseProcess):
     more correlated; pink noise (beta = 1) is the baseline of Eberhard et al. (2023). The
     package's sequences are divided by their exact expected std (`colorednoise_variance`), so
     E[x^2] = 1 at every step; a single sequence still has a random mean and a variance below 1.
+    The published code's baseline is `seq_len=16384, restart="never", variance="colorednoise"`.
 
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator (None = fresh entropy)
     :param beta: the spectral exponent (>= 0)
     :param seq_len: the sequence length (>= 2); set it to the episode horizon, since the
         lowest frequency in a sequence is 1 / seq_len
+    :param restart: "episode" (a reset, or the end of a sequence, draws a new one) or "never"
+        (the published code: sequences drawn once at construction and cycled; resets do
+        nothing, so all envs share one step counter)
+    :param variance: "unit" (E[x^2] = 1) or "colorednoise" (the package's own scale, as
+        the published code uses it)
     """
 
     kind = "colored"
@@ -62,22 +79,43 @@ class ColoredNoise(NoiseProcess):
         seed: int | None = None,
         beta: float = 1.0,
         seq_len: int = DEFAULT_SEQ_LEN,
+        restart: str = DEFAULT_RESTART,
+        variance: str = DEFAULT_VARIANCE,
     ) -> None:
         super().__init__(shape, seed)
         if isinstance(beta, bool) or not isinstance(beta, Real) or not 0.0 <= beta < np.inf:
             raise ValueError(f"beta must be a finite number >= 0, got {beta!r}")
         self._beta = float(beta)
         self._seq_len = check_int_at_least(seq_len, "seq_len", 2)
+        self._restart = check_restart(restart)
+        if variance not in VARIANCES:
+            raise ValueError(
+                f"unknown variance {variance!r}; choose one of: {', '.join(VARIANCES)}"
+            )
+        self._variance = str(variance)
         self._sequences = np.empty((self._seq_len, self._n_envs, self._n_dims), dtype=np.float32)
         self._steps = np.zeros(self._n_envs, dtype=np.int64)
         self._all_envs = np.arange(self._n_envs)
-        self._scale = 1.0 / np.sqrt(colorednoise_variance(self._beta, self._seq_len))
+        self._scale = (
+            1.0 / np.sqrt(colorednoise_variance(self._beta, self._seq_len))
+            if self._variance == "unit"
+            else 1.0
+        )
         self._renew(self._all_envs)
 
     @property
     def params(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this process with `make_noise`."""
-        return {"beta": self._beta, "seq_len": self._seq_len}
+        return {"beta": self._beta, **self._sequence_params()}
+
+    def _sequence_params(self) -> dict[str, Any]:
+        # restart and variance only when set, so snapshots made before these options stay valid.
+        params: dict[str, Any] = {"seq_len": self._seq_len}
+        if self._restart != DEFAULT_RESTART:
+            params["restart"] = self._restart
+        if self._variance != DEFAULT_VARIANCE:
+            params["variance"] = self._variance
+        return params
 
     def _renew(self, envs: np.ndarray) -> None:
         sequences = colorednoise.powerlaw_psd_gaussian(
@@ -98,7 +136,12 @@ class ColoredNoise(NoiseProcess):
         :return: float32 array of `shape`
         """
         if self._countdown == 0:
-            self._renew(np.flatnonzero(self._steps == self._seq_len))
+            ended = np.flatnonzero(self._steps == self._seq_len)
+            if self._restart == "never":
+                self._steps[ended] = 0
+                self._after_steps_change()
+            else:
+                self._renew(ended)
         if self._in_step:
             row = self._sequences[self._steps[0]]
         else:
@@ -108,12 +151,12 @@ class ColoredNoise(NoiseProcess):
         return row.reshape(self._shape)
 
     def reset(self, indices: Iterable[int] | None = None) -> None:
-        """Draw new sequences for the envs named and restart them; the others are untouched.
+        """Draw new sequences for the envs named and restart them, unless restart is "never".
 
         :param indices: env indices along the first axis, or None for every env
         """
         envs = self._env_indices(indices)
-        if envs.size:
+        if envs.size and self._restart != "never":
             self._renew(envs)
 
     def _get_state(self) -> dict[str, Any]:
@@ -139,19 +182,26 @@ class PinkNoise(ColoredNoise):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator (None = fresh entropy)
     :param seq_len: the sequence length (>= 2); set it to the episode horizon
+    :param restart: "episode" or "never" (see ColoredNoise)
+    :param variance: "unit" or "colorednoise" (see ColoredNoise)
     """
 
     kind = "pink"
 
     def __init__(
-        self, shape: int | tuple[int, ...], seed: int | None = None, seq_len: int = DEFAULT_SEQ_LEN
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None = None,
+        seq_len: int = DEFAULT_SEQ_LEN,
+        restart: str = DEFAULT_RESTART,
+        variance: str = DEFAULT_VARIANCE,
     ) -> None:
-        super().__init__(shape, seed, beta=1.0, seq_len=seq_len)
+        super().__init__(shape, seed, 1.0, seq_len, restart, variance)
 
     @property
     def params(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this process with `make_noise`."""
-        return {"seq_len": self._seq_len}
+        return self._sequence_params()
 
 
 class HalfBetaNoise(ColoredNoise):
@@ -160,16 +210,23 @@ class HalfBetaNoise(ColoredNoise):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator (None = fresh entropy)
     :param seq_len: the sequence length (>= 2); set it to the episode horizon
+    :param restart: "episode" or "never" (see ColoredNoise)
+    :param variance: "unit" or "colorednoise" (see ColoredNoise)
     """
 
     kind = "halfbeta"
 
     def __init__(
-        self, shape: int | tuple[int, ...], seed: int | None = None, seq_len: int = DEFAULT_SEQ_LEN
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None = None,
+        seq_len: int = DEFAULT_SEQ_LEN,
+        restart: str = DEFAULT_RESTART,
+        variance: str = DEFAULT_VARIANCE,
     ) -> None:
-        super().__init__(shape, seed, beta=0.5, seq_len=seq_len)
+        super().__init__(shape, seed, 0.5, seq_len, restart, variance)
 
     @property
     def params(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this process with `make_noise`."""
-        return {"seq_len": self._seq_len}
+        return self._sequence_params()

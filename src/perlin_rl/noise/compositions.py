@@ -11,16 +11,15 @@ from typing import Any
 
 import numpy as np
 
-from perlin_rl.noise.base import check_int_at_least
-from perlin_rl.noise.block import BlockNoise
+from perlin_rl.noise.base import DEFAULT_RESTART, check_int_at_least
+from perlin_rl.noise.fields import PAPER_FIELD
 from perlin_rl.noise.hashing import chain, seed_key, standard_normal_pair
-from perlin_rl.noise.lines import line_fraction, line_values
-from perlin_rl.noise.normalize import Normalizer, get_normalizer
 from perlin_rl.noise.perlin_process import (
     DEFAULT_K_OFFSET,
     DEFAULT_K_SPEED,
+    DEFAULT_NORMALIZE,
+    PerlinLineNoise,
     check_k_speed,
-    check_normalize,
 )
 
 
@@ -39,7 +38,7 @@ def hashed_normal(seeds: np.ndarray, start: np.ndarray, n_steps: int, n_dims: in
     return np.concatenate([first, second], axis=-1)[..., :n_dims]
 
 
-class HarmonicPerlinNoise(BlockNoise):
+class HarmonicPerlinNoise(PerlinLineNoise):
     """A sum of independent Perlin octaves: octave i has amplitude 1/2^i and speed 2^i k_speed.
 
     The sum is divided by sqrt(sum_i 1/4^i), the exact std of a sum of independent
@@ -51,7 +50,9 @@ class HarmonicPerlinNoise(BlockNoise):
     :param octaves: the number of octaves (>= 1; 1 is plain Perlin noise)
     :param k_speed: speed of the first octave (> 0; no octave's speed may be an integer)
     :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
-    :param normalize: "poly" or "quantile", applied to every octave
+    :param normalize: "poly", "quantile" or "constant", applied to every octave
+    :param field: "paper" or "perlin-noise", the field of every octave (see PerlinNoise)
+    :param restart: "episode" or "never" (see PerlinNoise)
     """
 
     kind = "harmonic_perlin"
@@ -63,17 +64,14 @@ class HarmonicPerlinNoise(BlockNoise):
         octaves: int = 3,
         k_speed: float = DEFAULT_K_SPEED,
         k_offset: float = DEFAULT_K_OFFSET,
-        normalize: str = "poly",
+        normalize: str = DEFAULT_NORMALIZE,
+        field: str = PAPER_FIELD,
+        restart: str = DEFAULT_RESTART,
     ) -> None:
         self._octaves = check_int_at_least(octaves, "octaves", 1)
-        super().__init__(shape, seed, n_seeds=self._octaves)
-        self._k_speed = check_k_speed(k_speed)
+        super().__init__(shape, seed, self._octaves, k_speed, k_offset, normalize, field, restart)
         for octave in range(1, self._octaves):
             check_k_speed(self._k_speed * 2**octave, f"k_speed * 2^{octave} (octave {octave})")
-        self._y_frac = line_fraction(k_offset)
-        self._k_offset = float(k_offset)
-        self._normalize = check_normalize(normalize)
-        self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac)
         amplitudes = 0.5 ** np.arange(self._octaves)
         self._weights = (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
         self._start()
@@ -81,29 +79,18 @@ class HarmonicPerlinNoise(BlockNoise):
     @property
     def params(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this process with `make_noise`."""
-        return {
-            "octaves": self._octaves,
-            "k_speed": self._k_speed,
-            "k_offset": self._k_offset,
-            "normalize": self._normalize,
-        }
+        return {"octaves": self._octaves, **super().params}
 
     def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
         total = np.zeros((n_steps, seeds.shape[0], self._n_dims), dtype=np.float32)
         for octave, weight in enumerate(self._weights):
-            raw = line_values(
-                seeds[:, octave],
-                start,
-                n_steps,
-                self._k_speed * 2**octave,
-                self._y_frac,
-                self._n_dims,
+            total += weight * self._line(
+                seeds[:, octave], start, n_steps, self._k_speed * 2**octave
             )
-            total += weight * self._normalizer(raw)
         return total
 
 
-class DirtyPerlinNoise(BlockNoise):
+class DirtyPerlinNoise(PerlinLineNoise):
     """Perlin noise mixed with white noise: (f w + (1 - f) p) / sqrt(f^2 + (1 - f)^2).
 
     A cheap stand-in for harmonic Perlin with many octaves (appendix F); f = 0 is plain Perlin
@@ -114,7 +101,9 @@ class DirtyPerlinNoise(BlockNoise):
     :param dirty_ratio: the weight f in [0, 1] of the white part; the paper shows 1/3
     :param k_speed: speed of the Perlin part (> 0, not an integer)
     :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
-    :param normalize: "poly" or "quantile", applied to the Perlin part
+    :param normalize: "poly", "quantile" or "constant", applied to the Perlin part
+    :param field: "paper" or "perlin-noise", the field of the Perlin part (see PerlinNoise)
+    :param restart: "episode" or "never", for both parts (see PerlinNoise)
     """
 
     kind = "dirty_perlin"
@@ -126,9 +115,11 @@ class DirtyPerlinNoise(BlockNoise):
         dirty_ratio: float = 1 / 3,
         k_speed: float = DEFAULT_K_SPEED,
         k_offset: float = DEFAULT_K_OFFSET,
-        normalize: str = "poly",
+        normalize: str = DEFAULT_NORMALIZE,
+        field: str = PAPER_FIELD,
+        restart: str = DEFAULT_RESTART,
     ) -> None:
-        super().__init__(shape, seed, n_seeds=2)
+        super().__init__(shape, seed, 2, k_speed, k_offset, normalize, field, restart)
         if (
             isinstance(dirty_ratio, bool)
             or not isinstance(dirty_ratio, Real)
@@ -136,11 +127,6 @@ class DirtyPerlinNoise(BlockNoise):
         ):
             raise ValueError(f"dirty_ratio must be a number in [0, 1], got {dirty_ratio!r}")
         self._dirty_ratio = float(dirty_ratio)
-        self._k_speed = check_k_speed(k_speed)
-        self._y_frac = line_fraction(k_offset)
-        self._k_offset = float(k_offset)
-        self._normalize = check_normalize(normalize)
-        self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac)
         f = self._dirty_ratio
         scale = math.sqrt(f**2 + (1 - f) ** 2)
         self._white_weight = np.float32(f / scale)
@@ -150,14 +136,9 @@ class DirtyPerlinNoise(BlockNoise):
     @property
     def params(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this process with `make_noise`."""
-        return {
-            "dirty_ratio": self._dirty_ratio,
-            "k_speed": self._k_speed,
-            "k_offset": self._k_offset,
-            "normalize": self._normalize,
-        }
+        return {"dirty_ratio": self._dirty_ratio, **super().params}
 
     def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
-        raw = line_values(seeds[:, 0], start, n_steps, self._k_speed, self._y_frac, self._n_dims)
+        perlin = self._line(seeds[:, 0], start, n_steps, self._k_speed)
         white = hashed_normal(seeds[:, 1], start, n_steps, self._n_dims)
-        return self._perlin_weight * self._normalizer(raw) + self._white_weight * white
+        return self._perlin_weight * perlin + self._white_weight * white

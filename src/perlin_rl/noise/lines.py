@@ -10,8 +10,8 @@ from numbers import Real
 
 import numpy as np
 
-from perlin_rl.noise.hashing import chain, seed_key, unit_angle
-from perlin_rl.noise.perlin import smoothstep
+from perlin_rl.noise.fields import PAPER_FIELD, fade_of, gradients_2d
+from perlin_rl.noise.hashing import chain, seed_key
 
 # Dimension i uses lattice rows 2i and 2i + 1 only, so no two dimensions share a gradient.
 ROW_STRIDE = 2
@@ -58,12 +58,14 @@ def line_values(
     k_speed: float,
     y_frac: float,
     n_dims: int,
+    field: str = PAPER_FIELD,
 ) -> np.ndarray:
     """Evaluate raw 2-D Perlin noise on the sampling lines for a block of steps of many envs.
 
     Along a line the two lattice rows of a column combine into one linear function
-    p_j (x - j) + q_j, so gradients are hashed once per lattice column and not per step. The
-    result equals `perlin(line_points(...), seed)` up to float32 rounding.
+    p_j (x - j) + q_j, so gradients are hashed once per lattice column and not per step. For
+    the paper's field the result equals `perlin(line_points(...), seed)` up to float32
+    rounding; the package's field has the same form with its own fade and gradients.
 
     :param seeds: uint64 array (m,), the Perlin seed of each env
     :param start: int64 array (m,), the first time step of each env
@@ -71,8 +73,10 @@ def line_values(
     :param k_speed: step length along x (> 0)
     :param y_frac: fractional offset of the lines
     :param n_dims: number of dimensions (lines) per env
+    :param field: the Perlin field, one of `perlin_rl.noise.fields.FIELDS`
     :return: float32 array (n_steps, m, n_dims)
     """
+    fade = fade_of(field)
     m = seeds.shape[0]
     steps = start[None, :] + np.arange(n_steps)[:, None]
     x = steps * k_speed
@@ -84,13 +88,13 @@ def line_values(
 
     key = chain(seed_key(seeds)[:, None], first[:, None] + np.arange(n_cols))[:, :, None]
     rows = ROW_STRIDE * np.arange(n_dims)
-    angle_lo = unit_angle(chain(key, rows), np.float32)
-    angle_hi = unit_angle(chain(key, rows + 1), np.float32)
-    sy = np.float32(smoothstep(y_frac))
+    grad_lo = gradients_2d(chain(key, rows), field)
+    grad_hi = gradients_2d(chain(key, rows + 1), field)
+    sy = np.float32(fade(y_frac))
     fy = np.float32(y_frac)
     # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
-    slope = (1 - sy) * np.cos(angle_lo) + sy * np.cos(angle_hi)
-    intercept = ((1 - sy) * fy) * np.sin(angle_lo) + (sy * (fy - 1)) * np.sin(angle_hi)
+    slope = (1 - sy) * grad_lo[..., 0] + sy * grad_hi[..., 0]
+    intercept = ((1 - sy) * fy) * grad_lo[..., 1] + (sy * (fy - 1)) * grad_hi[..., 1]
     pairs = np.stack([slope, intercept], axis=2)
     cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
 
@@ -98,6 +102,6 @@ def line_values(
     # fancy indexing.
     row = column - first[None, :] + (np.arange(m) * (n_cols - 1))[None, :]
     gathered = np.take(cells.reshape(m * (n_cols - 1), 4, n_dims), row, axis=0)
-    w = smoothstep(fx)
+    w = fade(fx)
     coef = np.stack([(1 - w) * fx, 1 - w, w * (fx - 1), w], axis=-1)
     return np.einsum("smk,smkd->smd", coef, gathered)

@@ -1,7 +1,7 @@
 """The Normalize map of the Perlin process: Perlin samples on a sampling line -> N(0, 1).
 
-Two forms: the paper's odd polynomial fitted on moments (section 3.2) and the exact quantile
-map Phi^-1(F(x)) (appendix D.3). The shipped fits live in `data/normalizers.json`.
+The paper's odd polynomial fitted on moments (section 3.2), the exact quantile map
+Phi^-1(F(x)) (appendix D.3), and the published code's constant; fits in `data/normalizers.json`.
 """
 
 from __future__ import annotations
@@ -9,15 +9,20 @@ from __future__ import annotations
 import functools
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 from pathlib import Path
 
 import numpy as np
 from scipy import optimize, stats
 
+from perlin_rl.noise.fields import PAPER_FIELD
 from perlin_rl.noise.lines import line_fraction, line_values
 
-NORMALIZE_METHODS = ("poly", "quantile")
+NORMALIZE_METHODS = ("poly", "quantile", "constant")
+# The published code divides every raw value by pi/20 (its `normal_factor`), whatever the
+# field or offset: std 0.98 on the package's field at offset frac(pi), 1.18 on the paper's.
+PUBLISHED_DIVISOR = math.pi / 20
 SHIPPED_PATH = Path(__file__).with_name("data") / "normalizers.json"
 # The shipped polynomial: first order (the paper's), fitted on the first two moments, which
 # gives exact unit variance; `perlin-rl fit-normalizer` defaults to the same settings.
@@ -43,18 +48,22 @@ def normal_moments(k: int) -> np.ndarray:
     )
 
 
-def sample_line_marginal(n_samples: int, y_frac: float, seed: int = 0) -> np.ndarray:
+def sample_line_marginal(
+    n_samples: int, y_frac: float, seed: int = 0, field: str = PAPER_FIELD
+) -> np.ndarray:
     """Draw raw Perlin samples along sampling lines with offset `y_frac`, as the process does.
 
     :param n_samples: the number of samples (rounded up to a whole block)
     :param y_frac: the fractional offset of the lines
     :param seed: seed of the per-line Perlin seeds
+    :param field: the Perlin field, one of `perlin_rl.noise.fields.FIELDS`
     :return: float64 array (n_samples,)
     """
     n_lines = 64
     n_steps = -(-n_samples // (n_lines * _FIT_DIMS))
     seeds = np.random.default_rng(seed).integers(0, 2**63, size=n_lines).astype(np.uint64)
-    values = line_values(seeds, np.zeros(n_lines, np.int64), n_steps, _FIT_SPEED, y_frac, _FIT_DIMS)
+    start = np.zeros(n_lines, np.int64)
+    values = line_values(seeds, start, n_steps, _FIT_SPEED, y_frac, _FIT_DIMS, field)
     return values.astype(np.float64).ravel()[:n_samples]
 
 
@@ -116,8 +125,8 @@ class QuantileNormalizer:
     :param z: the standard normal quantiles they map to
     """
 
-    x: np.ndarray = field(repr=False)
-    z: np.ndarray = field(repr=False)
+    x: np.ndarray = dataclass_field(repr=False)
+    z: np.ndarray = dataclass_field(repr=False)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """Map raw Perlin values to normalised ones (same dtype; clamped to the table's ends).
@@ -259,28 +268,32 @@ def _shipped() -> dict:
 
 
 @functools.cache
-def get_normalizer(method: str, y_frac: float) -> Normalizer:
+def get_normalizer(method: str, y_frac: float, field: str = PAPER_FIELD) -> Normalizer:
     """Return the normaliser for lines with offset `y_frac`: shipped, or fitted once and cached.
 
-    The shipped fits are for the default offset frac(pi). Another offset changes the marginal
-    law, so its normaliser is fitted on first use with the shipped settings and a fixed seed
-    (about a second; the same offset always gives the same map).
+    The shipped fits are for the paper's field at the default offset frac(pi). Another offset
+    or field changes the marginal law, so its normaliser is fitted on first use with the
+    shipped settings and a fixed seed (about a second; the same lines always give the same
+    map). "constant" is the published code's division by pi/20 on any lines.
 
-    :param method: "poly" or "quantile"
+    :param method: "poly", "quantile" or "constant"
     :param y_frac: the fractional offset of the lines
+    :param field: the Perlin field, one of `perlin_rl.noise.fields.FIELDS`
     :return: the normaliser
     """
     if method not in NORMALIZE_METHODS:
         raise ValueError(
             f"unknown normalize {method!r}; choose one of: {', '.join(NORMALIZE_METHODS)}"
         )
+    if method == "constant":
+        return PolyNormalizer((1.0 / PUBLISHED_DIVISOR,))
     shipped = _shipped()
-    if abs(y_frac - shipped["y_frac"]) < 1e-12:
+    if field == PAPER_FIELD and abs(y_frac - shipped["y_frac"]) < 1e-12:
         if method == "poly":
             return PolyNormalizer(tuple(shipped["poly"]["coefficients"]))
         table = shipped["quantile"]
         return QuantileNormalizer(np.array(table["x"]), np.array(table["z"]))
-    samples = sample_line_marginal(ON_THE_FLY_SAMPLES, y_frac, seed=0)
+    samples = sample_line_marginal(ON_THE_FLY_SAMPLES, y_frac, seed=0, field=field)
     if method == "poly":
         return fit_poly(samples, shipped["poly"]["degree"], shipped["poly"]["n_moments"])
     return fit_quantile(samples)

@@ -6,17 +6,21 @@ eps[e, i] at step t of env e is Normalize(Perlin2D(t * k_speed, y_i)) with the e
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
-from perlin_rl.noise.base import check_positive
+from perlin_rl.noise.base import DEFAULT_RESTART, check_positive, check_restart
 from perlin_rl.noise.block import BlockNoise
+from perlin_rl.noise.fields import PAPER_FIELD, check_field
 from perlin_rl.noise.lines import line_fraction, line_values
 from perlin_rl.noise.normalize import NORMALIZE_METHODS, Normalizer, get_normalizer
 
+# The paper's k_speed (appendix C): about three steps per lattice cell.
 DEFAULT_K_SPEED = 0.33
 DEFAULT_K_OFFSET = math.pi
+DEFAULT_NORMALIZE = "poly"
 
 
 def check_normalize(normalize: object) -> str:
@@ -46,12 +50,89 @@ def check_k_speed(k_speed: object, name: str = "k_speed") -> float:
     if speed.is_integer():
         raise ValueError(
             f"{name} must not be an integer, got {k_speed!r}: every step would land on a "
-            "lattice column; use a value such as 0.33"
+            f"lattice column; use a value such as {DEFAULT_K_SPEED}"
         )
     return speed
 
 
-class PerlinNoise(BlockNoise):
+class PerlinLineNoise(BlockNoise):
+    """What every Perlin kind shares: its sampling lines, field, normaliser and restarts.
+
+    Subclasses call `__init__` with their number of episode seeds, then `_start()`, and build
+    their values from `_line`. `params` holds k_speed, k_offset and normalize always, and
+    field and restart only when they differ from their defaults, so snapshots and configs made
+    before these options existed stay valid.
+
+    :param shape: an int or a tuple of positive ints, env axis first
+    :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
+    :param n_seeds: the number of episode seeds of each env
+    :param k_speed: step length along the line (> 0, not an integer); the smoothness knob
+    :param k_offset: sets the fractional offset of the lines (only frac(k_offset) matters)
+    :param normalize: "poly", "quantile" or "constant"
+    :param field: "paper" or "perlin-noise"
+    :param restart: "episode" or "never"
+    """
+
+    def __init__(
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None,
+        n_seeds: int,
+        k_speed: float,
+        k_offset: float,
+        normalize: str,
+        field: str,
+        restart: str,
+    ) -> None:
+        super().__init__(shape, seed, n_seeds=n_seeds)
+        self._k_speed = check_k_speed(k_speed)
+        self._y_frac = line_fraction(k_offset)
+        self._k_offset = float(k_offset)
+        self._normalize = check_normalize(normalize)
+        self._field = check_field(field)
+        self._restart = check_restart(restart)
+        self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac, self._field)
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        params: dict[str, Any] = {
+            "k_speed": self._k_speed,
+            "k_offset": self._k_offset,
+            "normalize": self._normalize,
+        }
+        if self._field != PAPER_FIELD:
+            params["field"] = self._field
+        if self._restart != DEFAULT_RESTART:
+            params["restart"] = self._restart
+        return params
+
+    def _line(
+        self, seeds: np.ndarray, start: np.ndarray, n_steps: int, k_speed: float
+    ) -> np.ndarray:
+        """Return the normalised field on the sampling lines at speed `k_speed`.
+
+        :param seeds: uint64 array (m,), one Perlin seed per env
+        :param start: int64 array (m,) of first steps
+        :param n_steps: the number of steps
+        :param k_speed: the step length along the lines
+        :return: float32 array (n_steps, m, n_dims)
+        """
+        raw = line_values(seeds, start, n_steps, k_speed, self._y_frac, self._n_dims, self._field)
+        return self._normalizer(raw)
+
+    def reset(self, indices: Iterable[int] | None = None) -> None:
+        """Restart the envs named with fresh episode seeds, unless restart is "never".
+
+        :param indices: env indices along the first axis, or None for every env
+        """
+        if self._restart == "never":
+            self._env_indices(indices)
+            return
+        super().reset(indices)
+
+
+class PerlinNoise(PerlinLineNoise):
     """Perlin noise sampled along one line per action dimension, normalised to N(0, 1).
 
     Dimension i reads the line y_i = 2 i + frac(k_offset): every line has the same fractional
@@ -65,8 +146,15 @@ class PerlinNoise(BlockNoise):
     :param k_offset: sets the fractional offset of the lines; only frac(k_offset) matters and
         must not be 0. The shipped normalisers are for the default pi; other offsets get a
         normaliser fitted on first use (about a second).
-    :param normalize: "poly" (the paper's first-order polynomial: exact unit variance) or
-        "quantile" (the exact map to N(0, 1), KS distance < 0.01)
+    :param normalize: "poly" (the paper's first-order polynomial: exact unit variance),
+        "quantile" (the exact map to N(0, 1), KS distance < 0.01) or "constant" (the published
+        code's division by pi/20: variance 0.97 on the package's field, 1.40 on the paper's)
+    :param field: "paper" (section 2.2: smoothstep, unit gradients) or "perlin-noise" (the
+        field of the `perlin-noise` package the published code uses: quintic fade, gradient
+        components uniform in [-1, 1]; smoother at the same k_speed)
+    :param restart: "episode" (a reset starts the env afresh at t = 0 with a new seed) or
+        "never" (the published code: seeds drawn once, one step counter for every env that
+        runs on across episode ends)
     """
 
     kind = "perlin"
@@ -77,21 +165,12 @@ class PerlinNoise(BlockNoise):
         seed: int | None = None,
         k_speed: float = DEFAULT_K_SPEED,
         k_offset: float = DEFAULT_K_OFFSET,
-        normalize: str = "poly",
+        normalize: str = DEFAULT_NORMALIZE,
+        field: str = PAPER_FIELD,
+        restart: str = DEFAULT_RESTART,
     ) -> None:
-        super().__init__(shape, seed)
-        self._k_speed = check_k_speed(k_speed)
-        self._y_frac = line_fraction(k_offset)
-        self._k_offset = float(k_offset)
-        self._normalize = check_normalize(normalize)
-        self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac)
+        super().__init__(shape, seed, 1, k_speed, k_offset, normalize, field, restart)
         self._start()
 
-    @property
-    def params(self) -> dict[str, Any]:
-        """The keyword arguments that rebuild this process with `make_noise`."""
-        return {"k_speed": self._k_speed, "k_offset": self._k_offset, "normalize": self._normalize}
-
     def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
-        raw = line_values(seeds[:, 0], start, n_steps, self._k_speed, self._y_frac, self._n_dims)
-        return self._normalizer(raw)
+        return self._line(seeds[:, 0], start, n_steps, self._k_speed)
