@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import pytest
 
 from perlin_rl.experiments.config import (
@@ -130,3 +132,25 @@ def test_a_bad_yaml_file_is_one_line_error(tmp_path):
         build_sweep_config(path)
     with pytest.raises(ValueError, match="cannot read config"):
         build_sweep_config(tmp_path / "missing.yaml")
+
+
+def test_the_noisy_policys_std_is_a_policy_argument_but_not_for_gsde():
+    base = {"envs": ["MountainCarContinuous-v0"], "seeds": 1}
+    softplus = {"algo_kwargs": {"policy_kwargs": {"std": "softplus"}}}
+    sweep = build_sweep_config(values={**base, "noises": ["perlin", "pink"], **softplus})
+    assert sweep.runs()[0].resolved()["ppo"]["policy_kwargs"]["std"] == "softplus"
+    with pytest.raises(ValueError, match="policy argument 'std' is one of the noisy policy's"):
+        build_sweep_config(values={**base, "noises": ["perlin", "gsde"], **softplus})
+    with pytest.raises(ValueError, match="unknown std 'state'; choose one of: sb3, softplus"):
+        build_sweep_config(
+            values={
+                **base,
+                "noises": ["perlin"],
+                "algo_kwargs": {"policy_kwargs": {"std": "state"}},
+            }
+        )
+
+
+def test_every_committed_experiment_config_validates():
+    for path in sorted(Path(__file__).parents[2].glob("experiments/*.yaml")):
+        assert build_sweep_config(path).runs(), path

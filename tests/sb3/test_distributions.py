@@ -1,3 +1,4 @@
+import pytest
 import torch as th
 from stable_baselines3.common.distributions import (
     DiagGaussianDistribution,
@@ -9,6 +10,8 @@ from perlin_rl.noise import make_noise
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
+    SoftplusStd,
+    check_std,
 )
 from perlin_rl.sb3.streams import NoiseStreams
 
@@ -109,3 +112,38 @@ def test_squashed_loss_draws_are_sb3_white_and_leave_the_streams_alone():
     dist.proba_distribution(mean.detach(), log_std)
     gaussian = mean.detach() + log_std.exp() * th.as_tensor(reference.sample())
     th.testing.assert_close(dist.sample(), th.tanh(gaussian))
+
+
+def test_softplus_std_is_the_published_std_net():
+    head = SoftplusStd(5, DIM, initial_std=1.0)
+    latent = th.randn(7, 5, generator=th.Generator().manual_seed(1))
+    pre = head.linear(latent) + 1.0
+    # nn.Softplus(beta=10, threshold=2): log(1 + exp(10 x)) / 10, the identity above x = 0.2.
+    expected = th.where(pre > 0.2, pre, th.log1p(th.exp(10 * pre)) / 10) + 1e-6
+    th.testing.assert_close(head(latent).exp(), expected)
+    with th.no_grad():
+        head.linear.weight.zero_()
+        head.linear.bias.fill_(-50.0)
+    th.testing.assert_close(head(latent).exp(), th.full((7, DIM), 1e-6))  # the floor
+
+
+def test_per_state_std_keeps_the_gaussian_log_prob_entropy_and_gradients():
+    head = SoftplusStd(5, DIM, initial_std=0.5)
+    latent = th.randn(N_ENVS, 5, generator=th.Generator().manual_seed(2))
+    mean, _ = _params()
+    dist, reference = NoisyDiagGaussianDistribution(DIM, _streams()), _reference()
+    dist.proba_distribution(mean, head(latent))
+    std = dist.distribution.stddev
+    assert std.shape == (N_ENVS, DIM) and not th.allclose(std[0], std[1])
+    actions = dist.sample()
+    th.testing.assert_close(actions, mean + std * th.as_tensor(reference.sample()))
+    normal = th.distributions.Normal(mean, std)
+    th.testing.assert_close(dist.log_prob(actions.detach()), normal.log_prob(actions).sum(dim=1))
+    th.testing.assert_close(dist.entropy(), normal.entropy().sum(dim=1))
+    dist.log_prob(actions.detach()).sum().backward()
+    assert head.linear.weight.grad is not None and head.linear.weight.grad.abs().sum() > 0
+
+
+def test_unknown_std_names_the_choices():
+    with pytest.raises(ValueError, match="unknown std 'state'; choose one of: sb3, softplus"):
+        check_std("state")

@@ -1,13 +1,17 @@
+import math
+
 import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
 from stable_baselines3.common.evaluation import evaluate_policy
 
 from perlin_rl.sb3 import NoisyActorCriticPolicy, NoisySACPolicy
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
+    SoftplusStd,
 )
 
 from .helpers import pendulum_vec
@@ -111,3 +115,83 @@ def test_bad_policy_arguments_raise_value_errors():
         _ppo(noise="gsde")
     with pytest.raises(ValueError, match=r"'perlin' does not take 'beta'; it accepts: .*k_speed"):
         _ppo(noise="perlin", noise_kwargs={"beta": 1.0})
+
+
+def test_softplus_std_is_per_state_trained_and_saved(tmp_path):
+    model = PPO(
+        NoisyActorCriticPolicy,
+        pendulum_vec([200, 200]),
+        seed=3,
+        n_steps=64,
+        batch_size=64,
+        n_epochs=2,
+        policy_kwargs={"noise": "perlin", "std": "softplus", "log_std_init": math.log(0.5)},
+    )
+    policy = model.policy
+    assert not hasattr(policy, "log_std") and isinstance(policy.std_net, SoftplusStd)
+    # The optimizer holds the new head (and no stale log_std).
+    optimised = {id(p) for group in policy.optimizer.param_groups for p in group["params"]}
+    assert optimised == {id(p) for p in policy.parameters()}
+    obs = np.stack([model.observation_space.sample() for _ in range(8)])
+    obs_tensor = policy.obs_to_tensor(obs)[0]
+    with th.no_grad():
+        start = policy.get_distribution(obs_tensor).distribution.stddev
+    # ortho_init gives the head the action net's gain 0.01: every state starts near 0.5.
+    assert th.all((start - 0.5).abs() < 0.05)
+    before = policy.std_net.linear.weight.detach().clone()
+    model.learn(128)
+    assert not th.equal(before, policy.std_net.linear.weight)
+    with th.no_grad():
+        trained = policy.get_distribution(obs_tensor).distribution.stddev
+    assert trained.std() > 0  # one std per state
+    model.save(tmp_path / "model.zip")
+    loaded = PPO.load(tmp_path / "model.zip")
+    assert loaded.policy.std == "softplus"
+    with th.no_grad():
+        again = loaded.policy.get_distribution(obs_tensor).distribution.stddev
+    th.testing.assert_close(again, trained)
+
+
+def test_default_std_is_sb3s_log_std():
+    policy = _ppo().policy
+    assert policy.std == "sb3" and isinstance(policy.log_std, th.nn.Parameter)
+    assert not hasattr(policy, "std_net")
+
+
+def test_sac_softplus_std_replaces_the_log_std_head_and_keeps_the_squashed_log_prob(tmp_path):
+    sac = SAC(
+        NoisySACPolicy,
+        pendulum_vec([200]),
+        seed=1,
+        learning_starts=16,
+        batch_size=16,
+        policy_kwargs={"noise": "perlin", "std": "softplus", "log_std_init": 0.0},
+    )
+    actor = sac.actor
+    assert isinstance(actor.log_std, SoftplusStd) and actor.log_std.initial_std == 1.0
+    optimised = {id(p) for group in actor.optimizer.param_groups for p in group["params"]}
+    assert {id(p) for p in actor.log_std.parameters()} <= optimised
+    obs = th.as_tensor(np.stack([sac.observation_space.sample() for _ in range(4)]))
+    mean, log_std, _ = actor.get_action_dist_params(obs)
+    latent = actor.latent_pi(actor.extract_features(obs, actor.features_extractor))
+    th.testing.assert_close(log_std, actor.log_std(latent).clamp(-20, 2))
+    th.manual_seed(5)
+    actions, log_prob = actor.action_log_prob(obs)
+    plain = SquashedDiagGaussianDistribution(1)
+    th.manual_seed(5)
+    expected_actions, expected_log_prob = plain.log_prob_from_params(mean, log_std)
+    th.testing.assert_close(actions, expected_actions)
+    th.testing.assert_close(log_prob, expected_log_prob)
+    sac.learn(40)
+    sac.save(tmp_path / "sac.zip")
+    loaded = SAC.load(tmp_path / "sac.zip")
+    assert isinstance(loaded.actor.log_std, SoftplusStd)
+    with th.no_grad():
+        th.testing.assert_close(
+            loaded.actor.get_action_dist_params(obs)[1], sac.actor.get_action_dist_params(obs)[1]
+        )
+
+
+def test_bad_std_raises():
+    with pytest.raises(ValueError, match="unknown std 'state'; choose one of: sb3, softplus"):
+        _ppo(std="state")

@@ -86,3 +86,14 @@ def test_bad_noise_raises_value_errors():
         NoiseStreams(make_noise("white", (4, 2)), {"k_speed": 1.0}, action_dim=2, seed=0)
     with pytest.raises(ValueError, match=r"noise must be a kind name or a NoiseProcess"):
         NoiseStreams(3, None, action_dim=2, seed=0)
+
+
+def test_restart_never_passes_through_and_episode_ends_do_not_restart():
+    streams = NoiseStreams("pink", {"seq_len": 16384, "restart": "never"}, 2, seed=3)
+    streams.bind(2)
+    streams.collecting = True
+    for _ in range(5):
+        streams.draw(2)
+    streams.reset_training([0])
+    assert streams.training.params == {"seq_len": 16384, "restart": "never"}
+    assert list(streams.training.state_dict()["steps"]) == [5, 5]

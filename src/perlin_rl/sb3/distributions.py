@@ -10,8 +10,64 @@ from stable_baselines3.common.distributions import (
     DiagGaussianDistribution,
     SquashedDiagGaussianDistribution,
 )
+from torch import nn
 
 from perlin_rl.sb3.streams import NoiseStreams
+
+# How a noisy policy parameterises its std: "sb3" as SB3 does for the algorithm (PPO, A2C,
+# TRPO: one learned log_std per action dim; SAC: a linear log-std head clamped to [-20, 2]);
+# "softplus" as the published code's default (CONT_DIAG): per state, see `SoftplusStd`.
+STD_PARAMETERISATIONS = ("sb3", "softplus")
+# The published StdNet's softplus: beta 10, linear above beta * x = 2, i.e. for std > 0.2.
+SOFTPLUS_BETA = 10.0
+SOFTPLUS_THRESHOLD = 2.0
+
+
+def check_std(std: object) -> str:
+    """Return ``std`` if it names a std parameterisation, else raise ValueError.
+
+    :param std: the candidate name
+    :return: the name
+    """
+    if std not in STD_PARAMETERISATIONS:
+        raise ValueError(f"unknown std {std!r}; choose one of: {', '.join(STD_PARAMETERISATIONS)}")
+    return str(std)
+
+
+class SoftplusStd(nn.Module):
+    """A per-state std, ``softplus(Linear(latent) + initial_std) + epsilon``, returned as its log.
+
+    The published code's default std (``StdNet`` with ``CONT_DIAG``): the constant initial std
+    is added before a sharp softplus (beta 10, the identity above 0.2), so the std starts near
+    ``initial_std`` and stays positive. The log is what SB3's Gaussians take, so their
+    log_prob, entropy and KL are used unchanged.
+
+    :param latent_dim: size of the policy's latent
+    :param action_dim: dimension of the action space
+    :param initial_std: the constant added before the softplus (the paper's "initial std")
+    :param epsilon: floor of the std, which keeps its log finite
+    """
+
+    def __init__(
+        self, latent_dim: int, action_dim: int, initial_std: float, epsilon: float = 1e-6
+    ) -> None:
+        super().__init__()
+        self.linear = nn.Linear(latent_dim, action_dim)
+        self.initial_std = float(initial_std)
+        self.epsilon = float(epsilon)
+        self.softplus = nn.Softplus(beta=SOFTPLUS_BETA, threshold=SOFTPLUS_THRESHOLD)
+
+    def forward(self, latent: th.Tensor) -> th.Tensor:
+        """Return the log std of every row of ``latent``.
+
+        :param latent: the policy's latent, shape (batch, latent_dim)
+        :return: log std, shape (batch, action_dim)
+        """
+        return th.log(self.softplus(self.linear(latent) + self.initial_std) + self.epsilon)
+
+    def extra_repr(self) -> str:
+        """Return the constants of the head for ``repr``."""
+        return f"initial_std={self.initial_std}, epsilon={self.epsilon}"
 
 
 def _perturbed_mean(distribution: th.distributions.Normal, streams: NoiseStreams) -> th.Tensor:

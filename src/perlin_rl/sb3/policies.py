@@ -5,21 +5,26 @@
 
 from __future__ import annotations
 
+import math
 import pickle
+from functools import partial
 from typing import Any
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.type_aliases import Schedule
-from stable_baselines3.sac.policies import SACPolicy
+from stable_baselines3.sac.policies import Actor, SACPolicy
 
 from perlin_rl.noise import NoiseProcess
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
+    SoftplusStd,
+    check_std,
 )
 from perlin_rl.sb3.streams import NoiseStreams
 
@@ -69,6 +74,7 @@ class NoisyPolicyMixin:
     noise_kwargs: dict[str, Any] | None
     noise_streams: NoiseStreams
     action_space: spaces.Space
+    std: str
 
     def _build_noise_streams(
         self, noise: str | NoiseProcess, noise_kwargs: dict[str, Any] | None
@@ -82,7 +88,7 @@ class NoisyPolicyMixin:
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()  # type: ignore[misc]
-        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs)
+        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs, std=self.std)
         return data
 
     def get_extra_state(self) -> th.Tensor:
@@ -130,6 +136,9 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
     (networks, log_prob, entropy, KL, ``log_std``) is SB3's. Use it the SB3 way,
     ``PPO(NoisyActorCriticPolicy, env, policy_kwargs={"noise": "perlin"})``, or via
     ``make_model``; in both, ``learn`` resets each env's stream at its episode end.
+    ``std="softplus"`` replaces SB3's state-independent ``log_std`` by the published code's
+    per-state std (``SoftplusStd``, starting at ``exp(log_std_init)``; with ``ortho_init`` its
+    layer gets the action head's gain 0.01, so the start is the same in every state).
 
     :param observation_space: observation space
     :param action_space: action space, a continuous Box
@@ -139,6 +148,8 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
     :param noise_kwargs: keyword arguments of the kind, e.g. ``{"k_speed": 0.33}`` for perlin
         (how fast the noise changes per step; smaller is smoother)
     :param use_sde: must be False, the noise replaces gSDE
+    :param std: "sb3" (one learned ``log_std`` per action dim) or "softplus" (a std per state,
+        ``softplus(Linear(latent) + exp(log_std_init))``, the published code's default)
     :param kwargs: every other ``ActorCriticPolicy`` argument (net_arch, log_std_init, ...)
     """
 
@@ -150,13 +161,38 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
         noise: str | NoiseProcess = "perlin",
         noise_kwargs: dict[str, Any] | None = None,
         use_sde: bool = False,
+        std: str = "sb3",
         **kwargs: Any,
     ) -> None:
         check_box_action_space(action_space)
         check_no_sde(use_sde)
+        # Set before SB3's constructor, whose `_build` reads it.
+        self.std = check_std(std)
         super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
         streams = self._build_noise_streams(noise, noise_kwargs)
         self.action_dist = NoisyDiagGaussianDistribution(streams.action_dim, streams)
+
+    def _build(self, lr_schedule: Schedule) -> None:
+        super()._build(lr_schedule)
+        if self.std == "sb3":
+            return
+        del self.log_std
+        self.std_net = SoftplusStd(
+            self.mlp_extractor.latent_dim_pi,
+            get_action_dim(self.action_space),
+            math.exp(self.log_std_init),
+        )
+        if self.ortho_init:
+            self.std_net.apply(partial(self.init_weights, gain=0.01))
+        self.optimizer = self.optimizer_class(  # type: ignore[call-arg]
+            self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs
+        )
+
+    def _get_action_dist_from_latent(self, latent_pi: th.Tensor) -> Distribution:
+        if self.std == "sb3":
+            return super()._get_action_dist_from_latent(latent_pi)
+        mean_actions = self.action_net(latent_pi)
+        return self.action_dist.proba_distribution(mean_actions, self.std_net(latent_pi))
 
 
 class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
@@ -165,6 +201,10 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
     Action selection returns ``tanh(mean + std * eps)``; the actor loss and the target keep
     SB3's white reparameterised draws on the replay batch. Use it the SB3 way,
     ``SAC(NoisySACPolicy, env, policy_kwargs={"noise": "perlin"})``, or via ``make_model``.
+    ``std="softplus"`` makes the actor's log-std head the published code's per-state
+    ``log(softplus(Linear(latent) + exp(log_std_init)))``; SB3's clamp of the log std to
+    [-20, 2] stays. SB3's SAC default ``log_std_init=-3`` starts that std at 0.05: pass
+    ``log_std_init=0`` for the paper's initial std 1.0.
 
     :param observation_space: observation space
     :param action_space: action space, a continuous Box
@@ -173,6 +213,7 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
         ``(n_envs, action_dim)``
     :param noise_kwargs: keyword arguments of the kind, e.g. ``{"k_speed": 0.33}`` for perlin
     :param use_sde: must be False, the noise replaces gSDE
+    :param std: "sb3" (SB3's linear log-std head) or "softplus" (the published per-state std)
     :param kwargs: every other ``SACPolicy`` argument (net_arch, log_std_init, ...)
     """
 
@@ -184,10 +225,27 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
         noise: str | NoiseProcess = "perlin",
         noise_kwargs: dict[str, Any] | None = None,
         use_sde: bool = False,
+        std: str = "sb3",
         **kwargs: Any,
     ) -> None:
         check_box_action_space(action_space)
         check_no_sde(use_sde)
+        # Set before SB3's constructor, whose `_build` calls `make_actor`.
+        self.std = check_std(std)
         super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
         streams = self._build_noise_streams(noise, noise_kwargs)
         self.actor.action_dist = NoisySquashedDiagGaussianDistribution(streams.action_dim, streams)
+
+    def make_actor(self, features_extractor: Any = None) -> Actor:
+        """SB3's actor; with ``std="softplus"`` its log-std head is a ``SoftplusStd``.
+
+        :param features_extractor: the features extractor to share, as in SB3
+        :return: the actor
+        """
+        actor = super().make_actor(features_extractor)
+        if self.std == "softplus":
+            head = actor.log_std
+            actor.log_std = SoftplusStd(  # type: ignore[assignment]
+                head.in_features, head.out_features, math.exp(self.actor_kwargs["log_std_init"])
+            ).to(self.device)
+        return actor
