@@ -7,7 +7,13 @@ import pytest
 from perlin_noise import PerlinNoise
 
 from perlin_rl.noise import make_noise
-from perlin_rl.noise.fields import check_field, fade_of, gradients_2d, quintic_fade
+from perlin_rl.noise.fields import (
+    check_field,
+    fade_of,
+    gradients_2d,
+    lattice_keys_2d,
+    quintic_fade,
+)
 from perlin_rl.noise.hashing import chain, seed_key
 from perlin_rl.noise.lines import ROW_STRIDE, line_values
 from perlin_rl.noise.normalize import PUBLISHED_DIVISOR
@@ -50,6 +56,20 @@ def test_unknown_field_names_the_fields():
         make_noise("perlin", 2, field="package")
 
 
+def test_package_lattice_index_repeats_gradients_as_the_package_does():
+    seeds = np.array([5], dtype=np.uint64)
+    columns, rows = np.arange(40)[None, :], np.arange(4)
+    paper = lattice_keys_2d(seeds, columns, rows, "paper")[0]
+    package = lattice_keys_2d(seeds, columns, rows, "perlin-noise")[0]
+    # Row r + 1 at column x is row r at column x + 10 (both hash to x + 10 r + 11).
+    np.testing.assert_array_equal(package[:-10, 1:], package[10:, :-1])
+    assert len(np.unique(paper)) == paper.size
+    # So dimension 1 of a line is dimension 0 twenty columns (here 80 steps) later.
+    proc = make_noise("perlin", (2, 2), seed=1, k_speed=0.25, field="perlin-noise")
+    x = run(proc, 300)
+    np.testing.assert_array_equal(x[:-80, :, 1], x[80:, :, 0])
+
+
 def test_package_field_lines_are_the_four_corner_sum():
     # The line code equals the package's formula, sum over corners of
     # fade(1 - |dx|) fade(1 - |dy|) (g . d), evaluated point by point with the same gradients.
@@ -63,9 +83,8 @@ def test_package_field_lines_are_the_four_corner_sum():
                 total = 0.0
                 for cx in (math.floor(x), math.floor(x) + 1):
                     for cy in (math.floor(y), math.floor(y) + 1):
-                        key = chain(
-                            chain(seed_key(np.array([seed])), np.array([cx])), np.array([cy])
-                        )
+                        # The package's lattice index of (cx, cy), with our hash.
+                        key = chain(seed_key(np.array([seed])), np.array([cx + 10 * cy + 1]))
                         g = gradients_2d(key, "perlin-noise", np.float64)[0]
                         w = quintic_fade(1 - abs(x - cx)) * quintic_fade(1 - abs(y - cy))
                         total += w * (g[0] * (x - cx) + g[1] * (y - cy))
@@ -95,7 +114,7 @@ def _line_statistics(x: np.ndarray) -> dict[str, np.ndarray]:
     for low, high in ((0.0, 0.05), (0.05, 0.2), (0.2, 0.51)):
         band = (freqs >= low) & (freqs < high)
         stats[f"power {low}-{high}"] = power[band].mean(axis=0)
-    for n in (10, 30):
+    for n in (10, 30, 100):
         sums = x[: x.shape[0] // n * n].reshape(-1, n, x.shape[1]).sum(axis=1)
         stats[f"var of {n}-step sums"] = np.mean(sums**2, axis=0)
     return stats
@@ -114,9 +133,8 @@ def _z_scores(ours: np.ndarray, package: np.ndarray) -> dict[str, float]:
 
 def test_package_field_matches_the_package(package_lines):
     # 16 package lines and 64 of ours, 1024 steps each. Every statistic is within 4 standard
-    # errors of the package's (a false alarm has probability < 1e-3 over the 7 statistics).
-    # Sums of up to 30 steps: beyond 10 lattice columns (30 steps) the package's coordinate
-    # hash x + 10 y + 1 repeats gradients, which ours does not copy (see docs/noise.md).
+    # errors of the package's (a false alarm has probability < 1e-3 over the 8 statistics).
+    # The 100-step sums see the package's repeated gradients 10 columns (30 steps) apart.
     z = _z_scores(_our_lines("perlin-noise"), package_lines)
     assert all(abs(value) < 4 for value in z.values()), z
 

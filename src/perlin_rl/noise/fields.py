@@ -9,15 +9,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from perlin_rl.noise.hashing import unit_angle
+from perlin_rl.noise.hashing import chain, seed_key, unit_angle
 from perlin_rl.noise.perlin import smoothstep
 
 PAPER_FIELD = "paper"
 PACKAGE_FIELD = "perlin-noise"
 # "paper": smoothstep fade and unit gradients, as section 2.2 and appendix G write it.
 # "perlin-noise": the field of the `perlin-noise` package (1.14) that the published code
-# samples: the quintic fade 6t^5 - 15t^4 + 10t^3 and gradients whose components are each
-# uniform in [-1, 1] (not unit vectors).
+# samples: the quintic fade 6t^5 - 15t^4 + 10t^3, gradients whose components are each
+# uniform in [-1, 1] (not unit vectors), and one gradient per lattice index x + 10 y + 1.
 FIELDS = (PAPER_FIELD, PACKAGE_FIELD)
 _UNIFORM_SCALE = 2.0**-23
 
@@ -49,6 +49,30 @@ def fade_of(field: str) -> Callable[[np.ndarray], np.ndarray]:
     :return: the fade function
     """
     return quintic_fade if check_field(field) == PACKAGE_FIELD else smoothstep
+
+
+def lattice_keys_2d(
+    seeds: np.ndarray, columns: np.ndarray, rows: np.ndarray, field: str
+) -> np.ndarray:
+    """Hash the 2-D lattice points (column, row) of each env's seed into gradient keys.
+
+    The paper's field hashes the seed, then the column, then the row: every lattice point has
+    its own gradient. The package hashes a point by the single index max(1, |x + 10 y + 1|)
+    (`perlin_noise.tools.hasher`), so points with equal x + 10 y share a gradient: on a line
+    the upper row at column x repeats the lower row at x + 10, and dimension i + 1 (rows 2 i + 2,
+    2 i + 3) repeats dimension i 20 columns later. That index is kept, with our hash of it.
+
+    :param seeds: uint64 array (m,), one seed per env
+    :param columns: int64 array (m, n_cols) of lattice columns
+    :param rows: int64 array (n_dims,) of lattice rows
+    :param field: one of FIELDS
+    :return: uint64 keys (m, n_cols, n_dims)
+    """
+    key = seed_key(seeds)[:, None, None]
+    if check_field(field) == PAPER_FIELD:
+        return chain(chain(key, columns[:, :, None]), rows)
+    index = np.maximum(1, np.abs(columns[:, :, None] + 10 * rows + 1))
+    return chain(key, index)
 
 
 def gradients_2d(key: np.ndarray, field: str, dtype: type = np.float32) -> np.ndarray:

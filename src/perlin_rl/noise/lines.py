@@ -10,8 +10,7 @@ from numbers import Real
 
 import numpy as np
 
-from perlin_rl.noise.fields import PAPER_FIELD, fade_of, gradients_2d
-from perlin_rl.noise.hashing import chain, seed_key
+from perlin_rl.noise.fields import PAPER_FIELD, fade_of, gradients_2d, lattice_keys_2d
 
 # Dimension i uses lattice rows 2i and 2i + 1 only, so no two dimensions share a gradient.
 ROW_STRIDE = 2
@@ -86,10 +85,10 @@ def line_values(
     first = column[0]
     n_cols = int((column[-1] - first).max()) + 2
 
-    key = chain(seed_key(seeds)[:, None], first[:, None] + np.arange(n_cols))[:, :, None]
+    columns = first[:, None] + np.arange(n_cols)
     rows = ROW_STRIDE * np.arange(n_dims)
-    grad_lo = gradients_2d(chain(key, rows), field)
-    grad_hi = gradients_2d(chain(key, rows + 1), field)
+    grad_lo = gradients_2d(lattice_keys_2d(seeds, columns, rows, field), field)
+    grad_hi = gradients_2d(lattice_keys_2d(seeds, columns, rows + 1, field), field)
     sy = np.float32(fade(y_frac))
     fy = np.float32(y_frac)
     # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
