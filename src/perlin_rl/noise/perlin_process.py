@@ -137,7 +137,8 @@ class PerlinNoise(PerlinLineNoise):
 
     Dimension i reads the line y_i = 2 i + frac(k_offset): every line has the same fractional
     offset, hence the same marginal law, and uses its own two lattice rows, hence dimensions
-    are independent. Each env draws its own Perlin seed at every reset and restarts at t = 0.
+    are independent (on the paper's field). Each env draws its own Perlin seed at every reset
+    and restarts at t = 0 (unless restart is "never").
 
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
@@ -151,7 +152,8 @@ class PerlinNoise(PerlinLineNoise):
         code's division by pi/20: variance 0.97 on the package's field, 1.40 on the paper's)
     :param field: "paper" (section 2.2: smoothstep, unit gradients) or "perlin-noise" (the
         field of the `perlin-noise` package the published code uses: quintic fade, gradient
-        components uniform in [-1, 1]; smoother at the same k_speed)
+        components uniform in [-1, 1], its lattice index x + 10 y + 1; lag-1 0.50 against
+        0.56 at k_speed 0.33, and dimension i + 1 repeats dimension i 20 / k_speed steps later)
     :param restart: "episode" (a reset starts the env afresh at t = 0 with a new seed) or
         "never" (the published code: seeds drawn once, one step counter for every env that
         runs on across episode ends)
