@@ -23,7 +23,8 @@ DEFAULT_SEQ_LEN = 1000
 # The published code's sequence length: one sequence of 2^14 steps per env and dimension.
 PUBLISHED_SEQ_LEN = 2**14
 # "unit": sequences divided by their exact expected std; "colorednoise": the package's own
-# scale (variance `colorednoise_variance(beta, seq_len)`, 1.07 for pink at 16384 steps).
+# scale, variance `colorednoise_variance(beta, seq_len)`: 1.052 for pink and 1.003 for
+# HalfBeta at 16384 steps, 1.074 and 1.012 at 1000.
 VARIANCES = ("unit", "colorednoise")
 DEFAULT_VARIANCE = "unit"
 
