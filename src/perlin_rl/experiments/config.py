@@ -70,49 +70,15 @@ def ppo_arguments() -> tuple[str, ...]:
 def policy_arguments() -> tuple[str, ...]:
     """Return the policy arguments a config may set in `algo_kwargs.policy_kwargs`.
 
-    :return: the names of `ActorCriticPolicy.__init__` minus those the harness sets, then
-        `noisy_policy_arguments()`
+    :return: the names of `ActorCriticPolicy.__init__` and the noisy policy's own (`std`),
+        minus those the harness sets
     """
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    names = inspect.signature(ActorCriticPolicy).parameters
-    sb3 = tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
-    return (*sb3, *noisy_policy_arguments())
+    from perlin_rl.sb3.policies import noisy_policy_arguments
 
-
-@cache
-def noisy_policy_arguments() -> tuple[str, ...]:
-    """Return the policy arguments only the noisy policy takes (gSDE runs SB3's own policy).
-
-    :return: the names of `NoisyActorCriticPolicy.__init__` that SB3's policy lacks, e.g. `std`
-    """
-    from stable_baselines3.common.policies import ActorCriticPolicy
-
-    from perlin_rl.sb3.policies import NoisyActorCriticPolicy
-
-    sb3 = inspect.signature(ActorCriticPolicy).parameters
-    names = inspect.signature(NoisyActorCriticPolicy).parameters
-    return tuple(p for p in names if p not in sb3 and p not in _RESERVED_POLICY_ARGS)
-
-
-def check_policy_kwargs_for(kinds: Iterable[str], algo_kwargs: Mapping[str, Any]) -> None:
-    """Check the noisy policy's `std` and refuse its arguments in a run or sweep with gSDE.
-
-    :param kinds: the noise kinds of the runs
-    :param algo_kwargs: the PPO arguments of the runs
-    :raises ValueError: naming the argument
-    """
-    from perlin_rl.sb3.distributions import check_std
-
-    policy_kwargs = algo_kwargs.get("policy_kwargs") or {}
-    if "std" in policy_kwargs:
-        check_std(policy_kwargs["std"])
-    noisy_only = [key for key in policy_kwargs if key in noisy_policy_arguments()]
-    if GSDE in kinds and noisy_only:
-        raise ValueError(
-            f"policy argument {noisy_only[0]!r} is one of the noisy policy's and gsde runs SB3's "
-            "own policy; move the gsde arm to a sweep of its own"
-        )
+    names = [*inspect.signature(ActorCriticPolicy).parameters, *noisy_policy_arguments()]
+    return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
 
 
 def check_env(env_id: str) -> None:
@@ -263,7 +229,9 @@ class RunConfig(RunSettings):
 
     @model_validator(mode="after")
     def _check_policy_for_noise(self) -> RunConfig:
-        check_policy_kwargs_for([self.noise.kind], self.algo_kwargs)
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        check_policy_kwargs(self.noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
         return self
 
     @property
@@ -365,7 +333,10 @@ class SweepConfig(RunSettings):
         names = [noise.name for noise in self.noises]
         if len(set(names)) != len(names):
             raise ValueError(f"noise names must be distinct, got {names}")
-        check_policy_kwargs_for([noise.kind for noise in self.noises], self.algo_kwargs)
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        for noise in self.noises:
+            check_policy_kwargs(noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
         return self
 
     def all_envs(self) -> list[str]:

@@ -5,8 +5,10 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import pickle
+from collections.abc import Mapping
 from functools import partial
 from typing import Any
 
@@ -249,3 +251,30 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
                 head.in_features, head.out_features, math.exp(self.actor_kwargs["log_std_init"])
             ).to(self.device)
         return actor
+
+
+def noisy_policy_arguments() -> tuple[str, ...]:
+    """Return the arguments the noisy policy adds to SB3's ``ActorCriticPolicy``.
+
+    :return: the names, e.g. ``("noise", "noise_kwargs", "std")``
+    """
+    sb3 = inspect.signature(ActorCriticPolicy).parameters
+    names = inspect.signature(NoisyActorCriticPolicy).parameters
+    return tuple(p for p in names if p not in sb3 and p != "kwargs")
+
+
+def check_policy_kwargs(noise: str, policy_kwargs: Mapping[str, Any]) -> None:
+    """Check the noisy policy's ``std`` and refuse its arguments for gSDE's plain SB3 policy.
+
+    :param noise: the noise kind of the run (``"gsde"`` runs SB3's own policy)
+    :param policy_kwargs: the policy arguments of the run
+    :raises ValueError: naming the bad value or argument
+    """
+    if "std" in policy_kwargs:
+        check_std(policy_kwargs["std"])
+    own = [key for key in policy_kwargs if key in noisy_policy_arguments()]
+    if noise == "gsde" and own:
+        raise ValueError(
+            f"policy argument {own[0]!r} is one of the noisy policy's and gsde runs SB3's own "
+            "policy; move the gsde arm to a sweep of its own"
+        )
