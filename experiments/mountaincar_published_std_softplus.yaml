@@ -20,7 +20,7 @@ noises:
   - {name: halfbeta-softplus-std, kind: halfbeta}
   - name: perlin-published
     kind: perlin
-    noise_kwargs: {field: perlin-noise, normalize: constant, restart: never}
+    noise_kwargs: {field: perlin-noise, normalize: constant, restart: never, lines: shared}
   - name: pink-published
     kind: pink
     noise_kwargs: {seq_len: 16384, restart: never, variance: colorednoise}

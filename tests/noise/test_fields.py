@@ -70,6 +70,34 @@ def test_package_lattice_index_repeats_gradients_as_the_package_does():
     np.testing.assert_array_equal(x[:-80, :, 1], x[80:, :, 0])
 
 
+@pytest.mark.parametrize("kind", ["perlin", "harmonic_perlin", "dirty_perlin"])
+def test_shared_lines_put_every_env_on_lines_of_one_field(kind):
+    # As the published code: env e, dimension i reads line e * n_dims + i of one field.
+    shared = make_noise(kind, (3, 2), seed=2, restart="never", lines="shared")
+    single = make_noise(kind, (1, 6), seed=2, restart="never")
+    if kind != "dirty_perlin":  # dirty's white part stays per env
+        np.testing.assert_array_equal(run(shared, 50).reshape(50, 6), run(single, 50)[:, 0])
+    # On the package field env 1 is then env 0 twenty columns (80 steps at 0.25) later.
+    proc = make_noise(
+        "perlin",
+        (2, 1),
+        seed=3,
+        k_speed=0.25,
+        field="perlin-noise",
+        restart="never",
+        lines="shared",
+    )
+    x = run(proc, 300)
+    np.testing.assert_array_equal(x[:-80, 1], x[80:, 0])
+
+
+def test_shared_lines_need_restart_never():
+    with pytest.raises(ValueError, match="lines='shared' needs restart='never'"):
+        make_noise("perlin", (2, 1), lines="shared")
+    with pytest.raises(ValueError, match="unknown lines 'all'; choose one of: per_env, shared"):
+        make_noise("perlin", (2, 1), lines="all")
+
+
 def test_package_field_lines_are_the_four_corner_sum():
     # The line code equals the package's formula, sum over corners of
     # fade(1 - |dx|) fade(1 - |dy|) (g . d), evaluated point by point with the same gradients.

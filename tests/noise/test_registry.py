@@ -20,12 +20,24 @@ def test_noise_kinds():
 
 
 # The options of issue 11 appear in `params` only when set, so older snapshots stay valid.
-_SET_ONLY = {"field": "perlin-noise", "restart": "never", "variance": "colorednoise"}
+_SET_ONLY = {
+    "field": "perlin-noise",
+    "restart": "never",
+    "lines": "shared",
+    "variance": "colorednoise",
+}
 
 
 def test_noise_params():
     assert noise_params("white") == ()
-    assert noise_params("perlin") == ("k_speed", "k_offset", "normalize", "field", "restart")
+    assert noise_params("perlin") == (
+        "k_speed",
+        "k_offset",
+        "normalize",
+        "field",
+        "restart",
+        "lines",
+    )
     assert noise_params("pink") == ("seq_len", "restart", "variance")
     assert noise_params("colored") == ("beta", "seq_len", "restart", "variance")
     for kind in NOISE_KINDS:

@@ -20,6 +20,8 @@ N_STREAMS = 1024
 # Frequency bands in cycles per step; the first holds only f = 0 (the episode's mean).
 BANDS = ((0.0, 0.0), (0.001, 0.01), (0.01, 0.05), (0.05, 0.2), (0.2, 0.5))
 MSD_LAGS = (1, 10, 100, 1000)
+# Without lines="shared": it only couples envs (env e is env 0 20 columns later), which the
+# per-episode statistics of one line do not see, and would make the episodes dependent.
 PUBLISHED_PERLIN = {"field": "perlin-noise", "normalize": "constant", "restart": "never"}
 PUBLISHED_COLORED = {"seq_len": PUBLISHED_SEQ_LEN, "restart": "never", "variance": "colorednoise"}
 

@@ -17,6 +17,7 @@ from perlin_rl.noise.hashing import chain, seed_key, standard_normal_pair
 from perlin_rl.noise.perlin_process import (
     DEFAULT_K_OFFSET,
     DEFAULT_K_SPEED,
+    DEFAULT_LINES,
     DEFAULT_NORMALIZE,
     PerlinLineNoise,
     check_k_speed,
@@ -53,6 +54,7 @@ class HarmonicPerlinNoise(PerlinLineNoise):
     :param normalize: "poly", "quantile" or "constant", applied to every octave
     :param field: "paper" or "perlin-noise", the field of every octave (see PerlinNoise)
     :param restart: "episode" or "never" (see PerlinNoise)
+    :param lines: "per_env" or "shared" (see PerlinNoise)
     """
 
     kind = "harmonic_perlin"
@@ -67,9 +69,12 @@ class HarmonicPerlinNoise(PerlinLineNoise):
         normalize: str = DEFAULT_NORMALIZE,
         field: str = PAPER_FIELD,
         restart: str = DEFAULT_RESTART,
+        lines: str = DEFAULT_LINES,
     ) -> None:
         self._octaves = check_int_at_least(octaves, "octaves", 1)
-        super().__init__(shape, seed, self._octaves, k_speed, k_offset, normalize, field, restart)
+        super().__init__(
+            shape, seed, self._octaves, k_speed, k_offset, normalize, field, restart, lines
+        )
         for octave in range(1, self._octaves):
             check_k_speed(self._k_speed * 2**octave, f"k_speed * 2^{octave} (octave {octave})")
         amplitudes = 0.5 ** np.arange(self._octaves)
@@ -104,6 +109,7 @@ class DirtyPerlinNoise(PerlinLineNoise):
     :param normalize: "poly", "quantile" or "constant", applied to the Perlin part
     :param field: "paper" or "perlin-noise", the field of the Perlin part (see PerlinNoise)
     :param restart: "episode" or "never", for both parts (see PerlinNoise)
+    :param lines: "per_env" or "shared", for the Perlin part (see PerlinNoise)
     """
 
     kind = "dirty_perlin"
@@ -118,8 +124,9 @@ class DirtyPerlinNoise(PerlinLineNoise):
         normalize: str = DEFAULT_NORMALIZE,
         field: str = PAPER_FIELD,
         restart: str = DEFAULT_RESTART,
+        lines: str = DEFAULT_LINES,
     ) -> None:
-        super().__init__(shape, seed, 2, k_speed, k_offset, normalize, field, restart)
+        super().__init__(shape, seed, 2, k_speed, k_offset, normalize, field, restart, lines)
         if (
             isinstance(dirty_ratio, bool)
             or not isinstance(dirty_ratio, Real)

@@ -21,6 +21,11 @@ from perlin_rl.noise.normalize import NORMALIZE_METHODS, Normalizer, get_normali
 DEFAULT_K_SPEED = 0.33
 DEFAULT_K_OFFSET = math.pi
 DEFAULT_NORMALIZE = "poly"
+# "per_env": each env reads its own field (its episode seed). "shared": the published code's
+# way, every env reads further lines of env 0's field, env e's dimension i on line
+# e * n_dims + i; on the package field these are copies of each other 20 columns apart.
+LINE_MODES = ("per_env", "shared")
+DEFAULT_LINES = "per_env"
 
 
 def check_normalize(normalize: object) -> str:
@@ -60,8 +65,8 @@ class PerlinLineNoise(BlockNoise):
 
     Subclasses call `__init__` with their number of episode seeds, then `_start()`, and build
     their values from `_line`. `params` holds k_speed, k_offset and normalize always, and
-    field and restart only when they differ from their defaults, so snapshots and configs made
-    before these options existed stay valid.
+    field, restart and lines only when they differ from their defaults, so snapshots and
+    configs made before these options existed stay valid.
 
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
@@ -71,6 +76,8 @@ class PerlinLineNoise(BlockNoise):
     :param normalize: "poly", "quantile" or "constant"
     :param field: "paper" or "perlin-noise"
     :param restart: "episode" or "never"
+    :param lines: "per_env" or "shared" (needs restart "never": one env's reset cannot
+        redraw a field the others read)
     """
 
     def __init__(
@@ -83,6 +90,7 @@ class PerlinLineNoise(BlockNoise):
         normalize: str,
         field: str,
         restart: str,
+        lines: str,
     ) -> None:
         super().__init__(shape, seed, n_seeds=n_seeds)
         self._k_speed = check_k_speed(k_speed)
@@ -91,6 +99,14 @@ class PerlinLineNoise(BlockNoise):
         self._normalize = check_normalize(normalize)
         self._field = check_field(field)
         self._restart = check_restart(restart)
+        if lines not in LINE_MODES:
+            raise ValueError(f"unknown lines {lines!r}; choose one of: {', '.join(LINE_MODES)}")
+        if lines == "shared" and self._restart != "never":
+            raise ValueError(
+                f"lines='shared' needs restart='never', got restart={restart!r}: a reset of one "
+                "env cannot redraw the field every env reads; choose one of: never"
+            )
+        self._lines = str(lines)
         self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac, self._field)
 
     @property
@@ -105,6 +121,8 @@ class PerlinLineNoise(BlockNoise):
             params["field"] = self._field
         if self._restart != DEFAULT_RESTART:
             params["restart"] = self._restart
+        if self._lines != DEFAULT_LINES:
+            params["lines"] = self._lines
         return params
 
     def _line(
@@ -118,7 +136,16 @@ class PerlinLineNoise(BlockNoise):
         :param k_speed: the step length along the lines
         :return: float32 array (n_steps, m, n_dims)
         """
-        raw = line_values(seeds, start, n_steps, k_speed, self._y_frac, self._n_dims, self._field)
+        if self._lines == "shared":
+            # Only whole blocks of every env are computed here: resets never happen.
+            n_lines = seeds.shape[0] * self._n_dims
+            raw = line_values(
+                seeds[:1], start[:1], n_steps, k_speed, self._y_frac, n_lines, self._field
+            ).reshape(n_steps, seeds.shape[0], self._n_dims)
+        else:
+            raw = line_values(
+                seeds, start, n_steps, k_speed, self._y_frac, self._n_dims, self._field
+            )
         return self._normalizer(raw)
 
     def reset(self, indices: Iterable[int] | None = None) -> None:
@@ -157,6 +184,8 @@ class PerlinNoise(PerlinLineNoise):
     :param restart: "episode" (a reset starts the env afresh at t = 0 with a new seed) or
         "never" (the published code: seeds drawn once, one step counter for every env that
         runs on across episode ends)
+    :param lines: "per_env" (each env its own field) or "shared" (the published code: env e's
+        dimension i reads line e * n_dims + i of env 0's field; needs restart "never")
     """
 
     kind = "perlin"
@@ -170,8 +199,9 @@ class PerlinNoise(PerlinLineNoise):
         normalize: str = DEFAULT_NORMALIZE,
         field: str = PAPER_FIELD,
         restart: str = DEFAULT_RESTART,
+        lines: str = DEFAULT_LINES,
     ) -> None:
-        super().__init__(shape, seed, 1, k_speed, k_offset, normalize, field, restart)
+        super().__init__(shape, seed, 1, k_speed, k_offset, normalize, field, restart, lines)
         self._start()
 
     def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
