@@ -1,4 +1,5 @@
 import re
+from pathlib import Path
 
 import pytest
 
@@ -167,3 +168,25 @@ def test_indexed_set_keys_reach_a_noise_arm_given_by_flag_or_file(tmp_path):
 def test_whole_number_floats_are_steps():
     config = validate(SweepConfig, {**GRID, "timesteps": 1e5, "eval_every": "2e3"})
     assert (config.timesteps, config.eval_every) == (100_000, 2000)
+
+
+def test_the_noisy_policys_std_is_a_policy_argument_but_not_for_gsde():
+    base = {"envs": ["MountainCarContinuous-v0"], "seeds": 1}
+    softplus = {"algo_kwargs": {"policy_kwargs": {"std": "softplus"}}}
+    sweep = build_sweep_config(values={**base, "noises": ["perlin", "pink"], **softplus})
+    assert sweep.runs()[0].resolved()["ppo"]["policy_kwargs"]["std"] == "softplus"
+    with pytest.raises(ValueError, match="policy argument 'std' is one of the noisy policy's"):
+        build_sweep_config(values={**base, "noises": ["perlin", "gsde"], **softplus})
+    with pytest.raises(ValueError, match="unknown std 'state'; choose one of: sb3, softplus"):
+        build_sweep_config(
+            values={
+                **base,
+                "noises": ["perlin"],
+                "algo_kwargs": {"policy_kwargs": {"std": "state"}},
+            }
+        )
+
+
+def test_every_committed_experiment_config_validates():
+    for path in sorted(Path(__file__).parents[2].glob("experiments/*.yaml")):
+        assert build_sweep_config(path).runs(), path

@@ -215,6 +215,13 @@ class RunConfig(RunSettings):
         check_env(env)
         return env
 
+    @model_validator(mode="after")
+    def _check_policy_for_noise(self) -> RunConfig:
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        check_policy_kwargs(self.noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
+        return self
+
     @property
     def suite(self) -> str:
         """The suite the env belongs to."""
@@ -314,6 +321,10 @@ class SweepConfig(RunSettings):
         names = [noise.name for noise in self.noises]
         if len(set(names)) != len(names):
             raise ValueError(f"noise names must be distinct, got {names}")
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        for noise in self.noises:
+            check_policy_kwargs(noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
         return self
 
     def all_envs(self) -> list[str]:

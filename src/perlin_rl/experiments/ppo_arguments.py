@@ -16,7 +16,8 @@ _RESERVED_PPO_ARGS = frozenset(
     | {"use_sde", "sde_sample_freq"}
 )
 _RESERVED_POLICY_ARGS = frozenset(
-    {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
+    {"self", "observation_space", "action_space", "lr_schedule", "use_sde", "kwargs"}
+    | {"noise", "noise_kwargs"}
 )
 
 
@@ -65,11 +66,14 @@ def ppo_arguments() -> tuple[str, ...]:
 def policy_arguments() -> tuple[str, ...]:
     """Return the policy arguments a config may set in `algo_kwargs.policy_kwargs`.
 
-    :return: the names of `ActorCriticPolicy.__init__` minus those the harness sets
+    :return: the names of `ActorCriticPolicy.__init__` and the noisy policy's own (`std`),
+        minus those the harness sets
     """
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    names = inspect.signature(ActorCriticPolicy).parameters
+    from perlin_rl.sb3.policies import noisy_policy_arguments
+
+    names = [*inspect.signature(ActorCriticPolicy).parameters, *noisy_policy_arguments()]
     return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
 
 

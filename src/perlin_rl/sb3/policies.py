@@ -5,23 +5,30 @@
 
 from __future__ import annotations
 
+import inspect
+import math
 import sys
 import weakref
+from collections.abc import Mapping
+from functools import partial
 from typing import Any
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.type_aliases import Schedule
-from stable_baselines3.sac.policies import SACPolicy
+from stable_baselines3.sac.policies import Actor, SACPolicy
 
-from perlin_rl.noise import NoiseProcess
+from perlin_rl.noise import GSDE, NoiseProcess
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
+    SoftplusStd,
+    check_std,
 )
 from perlin_rl.sb3.noise_state import decode_streams_state, encode_streams_state
 from perlin_rl.sb3.streams import NoiseStreams
@@ -102,11 +109,15 @@ class NoisyPolicyMixin:
     :param noise_kwargs: keyword arguments of the kind, e.g. ``{"k_speed": 0.33}`` for perlin
         (how fast the noise changes per step; smaller is smoother)
     :param use_sde: must be False, the noise replaces gSDE
+    :param std: "sb3" (SB3's std: one learned ``log_std`` per action dim for PPO, the linear
+        log-std head for SAC) or "softplus" (a std per state, ``softplus(Linear(latent) +
+        exp(log_std_init))``, the published code's default)
     :param kwargs: every other argument of the SB3 policy (net_arch, log_std_init, ...)
     """
 
     noise_streams: NoiseStreams
     action_space: spaces.Space
+    std: str
 
     def __init__(
         self,
@@ -116,10 +127,13 @@ class NoisyPolicyMixin:
         noise: str | NoiseProcess = "perlin",
         noise_kwargs: dict[str, Any] | None = None,
         use_sde: bool = False,
+        std: str = "sb3",
         **kwargs: Any,
     ) -> None:
         check_box_action_space(action_space)
         check_no_sde(use_sde)
+        # Set before SB3's constructor, whose `_build` (and SAC's `make_actor`) reads it.
+        self.std = check_std(std)
         super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)  # type: ignore[call-arg]
         self.noise = noise
         self.noise_kwargs = noise_kwargs
@@ -149,7 +163,7 @@ class NoisyPolicyMixin:
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()  # type: ignore[misc]
-        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs)
+        data.update(noise=self.noise, noise_kwargs=self.noise_kwargs, std=self.std)
         return data
 
     def get_extra_state(self) -> dict[str, Any]:
@@ -202,7 +216,10 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
     ``PPO(NoisyActorCriticPolicy, env, policy_kwargs={"noise": "perlin"})``, or via
     ``make_model``; in both, each env's stream restarts at its episode end. ``forward`` (which
     SB3 calls only to collect rollouts) draws from the training streams; ``predict`` from
-    evaluation streams. Parameters: those of ``NoisyPolicyMixin``.
+    evaluation streams. ``std="softplus"`` replaces SB3's state-independent ``log_std`` by the
+    published code's per-state std (``SoftplusStd``, starting at ``exp(log_std_init)``; with
+    ``ortho_init`` its layer gets the action head's gain 0.01, so the start is the same in
+    every state). Parameters: those of ``NoisyPolicyMixin``.
     """
 
     _started: np.ndarray | None = None
@@ -229,6 +246,28 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
         self.noise_streams.bind(starts.shape[0])
         if starts.any():
             self.noise_streams.reset_training(np.flatnonzero(starts))
+
+    def _build(self, lr_schedule: Schedule) -> None:
+        super()._build(lr_schedule)
+        if self.std == "sb3":
+            return
+        del self.log_std
+        self.std_net = SoftplusStd(
+            self.mlp_extractor.latent_dim_pi,
+            get_action_dim(self.action_space),
+            math.exp(self.log_std_init),
+        )
+        if self.ortho_init:
+            self.std_net.apply(partial(self.init_weights, gain=0.01))
+        self.optimizer = self.optimizer_class(  # type: ignore[call-arg]
+            self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs
+        )
+
+    def _get_action_dist_from_latent(self, latent_pi: th.Tensor) -> Distribution:
+        if self.std == "sb3":
+            return super()._get_action_dist_from_latent(latent_pi)
+        mean_actions = self.action_net(latent_pi)
+        return self.action_dist.proba_distribution(mean_actions, self.std_net(latent_pi))
 
     def forward(
         self, obs: th.Tensor, deterministic: bool = False
@@ -282,3 +321,44 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
                 "the model's training env does not restart the noise at episode ends (it was "
                 "replaced, e.g. by model.set_env); call perlin_rl.sb3.attach_noise_resets(model)"
             )
+
+    def make_actor(self, features_extractor: Any = None) -> Actor:
+        """SB3's actor; with ``std="softplus"`` its log-std head is a ``SoftplusStd``.
+
+        :param features_extractor: the features extractor to share, as in SB3
+        :return: the actor
+        """
+        actor = super().make_actor(features_extractor)
+        if self.std == "softplus":
+            head = actor.log_std
+            actor.log_std = SoftplusStd(  # type: ignore[assignment]
+                head.in_features, head.out_features, math.exp(self.actor_kwargs["log_std_init"])
+            ).to(self.device)
+        return actor
+
+
+def noisy_policy_arguments() -> tuple[str, ...]:
+    """Return the arguments the noisy policy adds to SB3's ``ActorCriticPolicy``.
+
+    :return: the names, e.g. ``("noise", "noise_kwargs", "std")``
+    """
+    sb3 = inspect.signature(ActorCriticPolicy).parameters
+    names = inspect.signature(NoisyActorCriticPolicy).parameters
+    return tuple(p for p in names if p not in sb3 and p != "kwargs")
+
+
+def check_policy_kwargs(noise: str, policy_kwargs: Mapping[str, Any]) -> None:
+    """Check the noisy policy's ``std`` and refuse its arguments for gSDE's plain SB3 policy.
+
+    :param noise: the noise kind of the run (``"gsde"`` runs SB3's own policy)
+    :param policy_kwargs: the policy arguments of the run
+    :raises ValueError: naming the bad value or argument
+    """
+    if "std" in policy_kwargs:
+        check_std(policy_kwargs["std"])
+    own = [key for key in policy_kwargs if key in noisy_policy_arguments()]
+    if noise == GSDE and own:
+        raise ValueError(
+            f"policy argument {own[0]!r} is one of the noisy policy's and gsde runs SB3's own "
+            "policy; move the gsde arm to a sweep of its own"
+        )

@@ -22,8 +22,9 @@ class NoiseStreams:
     observation, an ``EvalCallback`` on another VecEnv, a user's ``predict`` between two
     ``learn``) takes its eps from a separate process of the same kind, one per batch size,
     created on first use and seeded from ``seed`` and the batch size: evaluation explores like
-    training but never moves the training streams. The training streams are bound to the envs
-    and restarted at their episode ends by ``perlin_rl.sb3.vec_env.NoiseResetVecEnv``.
+    training but never moves the training streams. The noisy policies bind the training
+    streams to the envs and restart them at their episode ends (``perlin_rl.sb3.policies``;
+    for SAC through ``perlin_rl.sb3.vec_env.NoiseResetVecEnv``).
 
     :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS``, or a process of shape
         ``(n_envs, action_dim)`` to use as the training stream
