@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -151,9 +152,11 @@ def main() -> None:
     print(f"Machine: {machine()}")
     print(f"Load average (1, 5, 15 min) before: {load_before}, after: {load_after}")
     print(
-        f"{args.repeats} interleaved runs per variant and env, each {args.rollouts} PPO "
-        f"iterations ({args.rollouts * BASE['n_steps'] * N_ENVS} env steps) plus one rollout "
-        "collected alone; best run of each\n"
+        f"{args.repeats} interleaved rounds (each variant once per round, in rotating order), "
+        f"each run {args.rollouts} PPO iterations ({args.rollouts * BASE['n_steps'] * N_ENVS} "
+        "env steps) plus one rollout collected alone. Rates: the best run of each variant; "
+        f"ratios: the median over rounds of the variant's rate over {REFERENCE}'s in the same "
+        "round, which cancels load that drifts between rounds\n"
     )
     print(
         "| env | noise | steps/s, CPU time | vs sb3 | steps/s, wall | vs sb3 "
@@ -161,22 +164,21 @@ def main() -> None:
     )
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     collected = BASE["n_steps"] * N_ENVS
+
+    def rates(run: Run) -> tuple[float, float, float]:
+        return run.steps / run.cpu, run.steps / run.wall, collected / run.collect_cpu
+
     for env_id in ENVS:
-        # Other processes only ever slow a run down, so each variant's fastest run is the
-        # least disturbed estimate of its own cost.
-        rates = {
-            name: (
-                max(r.steps / r.cpu for r in runs[(env_id, name)]),
-                max(r.steps / r.wall for r in runs[(env_id, name)]),
-                max(collected / r.collect_cpu for r in runs[(env_id, name)]),
-            )
-            for name in builds
-        }
-        sb3 = rates[REFERENCE]
-        for name, rate in rates.items():
+        reference = [rates(r) for r in runs[(env_id, REFERENCE)]]
+        for name in builds:
+            mine = [rates(r) for r in runs[(env_id, name)]]
             cells = [env_id, name]
-            for value, reference in zip(rate, sb3, strict=True):
-                cells += [f"{value:.0f}", f"{value / reference:.3f}"]
+            for column in range(3):
+                # Other processes only ever slow a run down: the fastest run is the least
+                # disturbed estimate of a variant's own cost.
+                best = max(rate[column] for rate in mine)
+                ratios = [m[column] / r[column] for m, r in zip(mine, reference, strict=True)]
+                cells += [f"{best:.0f}", f"{statistics.median(ratios):.3f}"]
             print("| " + " | ".join(cells) + " |")
 
 
