@@ -1,5 +1,9 @@
+import os
+import signal
+import sqlite3
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -95,7 +99,8 @@ def test_a_store_of_another_config_exits_2(tmp_path, capsys):
         plan(store, config)
     argv = ["sweep", "--env", MC, "--noises", "perlin", "--seeds", "1", "--out", str(tmp_path)]
     assert main(argv) == 2
-    assert "holds results of another sweep config" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert 'holds results of another config (noises ["white"] there, ["perlin"] here)' in err
 
 
 def test_report_of_a_dir_without_store_exits_2(tmp_path, capsys):
@@ -171,3 +176,123 @@ def test_train_writes_a_complete_store_and_a_rerun_skips_it(tmp_path, capsys):
     assert main(argv) == 0
     assert main(["report", str(tmp_path), "--reps", "100"]) == 0
     assert (tmp_path / "report.md").is_file()
+
+
+def _planned_store(out: Path, seeds: int = 40) -> Path:
+    config = validate(SweepConfig, {"envs": [MC], "noises": ["white"], "seeds": seeds})
+    with ResultsStore.in_dir(out) as store:
+        plan(store, config)
+    return store.path
+
+
+def _truncate(path: Path) -> None:
+    data = path.read_bytes()
+    assert len(data) > 32 * 1024
+    path.write_bytes(data[: 16 * 1024])
+
+
+DAMAGED = {
+    "truncated": (_truncate, "database disk image is malformed"),
+    "random bytes": (lambda p: p.write_bytes(bytes(range(256)) * 200), "file is not a database"),
+}
+WRITERS = {
+    "train": ["train", "--env", MC, "--noise", "white"],
+    "sweep": ["sweep", "--env", MC, "--noises", "white", "--seeds", "1"],
+}
+
+
+@pytest.mark.parametrize("damage", list(DAMAGED))
+@pytest.mark.parametrize("command", ["report", *WRITERS])
+def test_a_damaged_store_exits_2_naming_the_file_and_a_way_forward(
+    tmp_path, capsys, command, damage
+):
+    path = _planned_store(tmp_path)
+    spoil, problem = DAMAGED[damage]
+    spoil(path)
+    before = path.read_bytes()
+    argv = (
+        ["report", str(tmp_path)]
+        if command == "report"
+        else [*WRITERS[command], "--out", str(tmp_path)]
+    )
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"the results store {str(path)!r} is damaged: {problem}" in err
+    if command != "report":
+        assert "start afresh with another --out" in err
+    if damage == "truncated":
+        assert f"sqlite3 {path} .recover" in err
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".lock") == ["results.sqlite"]
+
+
+def test_a_report_of_an_empty_store_file_exits_2(tmp_path, capsys):
+    (tmp_path / "results.sqlite").write_bytes(b"")
+    assert main(["report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the file is empty (0 bytes)" in err
+
+
+@pytest.mark.parametrize("command", list(WRITERS))
+def test_an_out_that_is_a_file_exits_2(tmp_path, capsys, command):
+    taken = tmp_path / "some.yaml"
+    taken.write_text("envs: []\n")
+    assert main([*WRITERS[command], "--out", str(taken)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"output dir {str(taken)!r} is a file; give a directory" in err
+    assert taken.read_text() == "envs: []\n"
+
+
+@pytest.mark.parametrize("command", list(WRITERS))
+def test_an_out_below_a_file_exits_2(tmp_path, capsys, command):
+    (tmp_path / "file").write_text("")
+    out = tmp_path / "file" / "out"
+    assert main([*WRITERS[command], "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"cannot create output dir {str(out)!r}: Not a directory" in err
+
+
+def test_train_into_a_sweeps_dir_says_what_is_there(tmp_path, capsys):
+    _planned_store(tmp_path, seeds=2)
+    assert main([*WRITERS["train"], "--seed", "5", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds results of another config" in err
+    assert "seeds [0, 1] there, [5] here" in err
+
+
+def _wait_for_status(out: Path, status: str, timeout: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with ResultsStore.in_dir(out, readonly=True) as store:
+                if store.counts()[status]:
+                    return
+        except (ValueError, sqlite3.OperationalError):
+            pass  # the store or its tables are not there yet
+        time.sleep(0.1)
+    raise AssertionError(f"no run {status} after {timeout} s")
+
+
+@pytest.mark.slow
+def test_sigterm_stops_train_like_ctrl_c(tmp_path):
+    here = Path(__file__).parent / "experiments"
+    driver = subprocess.Popen(
+        [sys.executable, str(here / "_train_driver.py"), *WRITERS["train"], "--out", str(tmp_path)],
+        env={**os.environ, "FAKE_RUN_SECONDS": "120", "PYTHONPATH": os.pathsep.join(sys.path)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        _wait_for_status(tmp_path, "running")
+        driver.send_signal(signal.SIGTERM)
+        _, err = driver.communicate(timeout=30)
+    finally:
+        driver.kill()
+    assert driver.returncode == 130
+    assert "interrupted: rerun the same command to train the run again" in err
+    assert "Traceback" not in err
+    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
+        assert store.counts() == {"pending": 1, "running": 0, "complete": 0, "failed": 0}

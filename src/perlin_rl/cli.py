@@ -6,12 +6,14 @@ Each subcommand is added by a small `_add_<name>` function that sets `func`; `ma
 from __future__ import annotations
 
 import argparse
+import sqlite3
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from perlin_rl.experiments.store import DamagedStoreError
     from perlin_rl.experiments.sweep import SweepSummary
 
 
@@ -91,9 +93,22 @@ def _run_train(args: argparse.Namespace) -> int:
     try:
         summary = train(config, args.out)
     except KeyboardInterrupt:
+        # Ctrl-C, or SIGTERM, which `train` turns into KeyboardInterrupt.
         print("interrupted: rerun the same command to train the run again", file=sys.stderr)
         return 130
+    except sqlite3.Error as error:
+        return _store_failed(args.command, error)
     return _finish(summary, args.out)
+
+
+def _store_failed(command: str, error: sqlite3.Error) -> int:
+    # A write that failed after the store was opened and checked (a full disk, a lost mount).
+    print(
+        f"perlin-rl {command}: the store could not be written ({error}); finished runs are "
+        "kept, rerun to resume",
+        file=sys.stderr,
+    )
+    return 1
 
 
 def _add_set_option(parser: argparse.ArgumentParser) -> None:
@@ -125,8 +140,6 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_sweep(args: argparse.Namespace) -> int:
-    import sqlite3
-
     from perlin_rl.experiments.config import import_quietly
 
     import_quietly()
@@ -152,12 +165,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
             retry_failed=args.retry_failed,
         )
     except sqlite3.Error as error:
-        print(
-            f"perlin-rl sweep: the store could not be written ({error}); finished runs are "
-            "kept, rerun to resume",
-            file=sys.stderr,
-        )
-        return 1
+        return _store_failed(args.command, error)
     return _finish(summary, args.out)
 
 
@@ -263,12 +271,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     :param argv: the arguments without the program name (None = `sys.argv[1:]`)
     :return: the exit status: 0 on success, 2 on bad input (reported on one stderr line)
     """
+    from perlin_rl.experiments.store import DamagedStoreError
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except DamagedStoreError as error:
+        print(
+            f"perlin-rl {args.command}: error: {error}; {_way_forward(error, args)}",
+            file=sys.stderr,
+        )
+        return 2
     except ValueError as error:
         print(f"perlin-rl {args.command}: error: {error}", file=sys.stderr)
         return 2
+
+
+def _way_forward(error: DamagedStoreError, args: argparse.Namespace) -> str:
+    writes = getattr(args, "out", None) is not None
+    steps = ["start afresh with another --out"] if writes else []
+    if error.salvageable:
+        steps.append(f"salvage its rows with `sqlite3 {error.path} .recover`")
+    elif not writes:
+        steps.append("it holds no results to report")
+    return f"{' or '.join(steps)} (docs/harness.md, Troubleshooting)"
 
 
 if __name__ == "__main__":

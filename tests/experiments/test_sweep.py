@@ -58,6 +58,18 @@ def test_local_sweep_completes_and_a_rerun_adds_nothing(tmp_path):
         assert store._db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
 
 
+def test_a_sweep_says_its_size_before_it_starts(tmp_path, capsys):
+    config = sweep_config(timesteps=5000)
+    run_sweep(config, tmp_path, workers=1, run_fn=sweep_fakes.failing_run)
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == (
+        "sweep: 4 runs (1 envs x 2 noises x 2 seeds) of 5,000 steps, 20,000 steps in all; "
+        "0 complete, 4 to run"
+    )
+    run_sweep(config, tmp_path, workers=1, run_fn=sweep_fakes.fake_run, retry_failed=True)
+    assert capsys.readouterr().out.splitlines()[0].endswith("3 complete, 1 to run")
+
+
 def test_a_failing_run_is_recorded_and_the_others_complete(tmp_path):
     config = sweep_config()
     summary = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.failing_run)
@@ -85,7 +97,9 @@ def test_a_worker_that_dies_fails_only_its_run(tmp_path):
 
 def test_a_store_of_another_config_is_refused(tmp_path):
     run_sweep(sweep_config(), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
-    with pytest.raises(ValueError, match="another sweep config"):
+    with pytest.raises(
+        ValueError, match=r"another config \(seeds \[0, 1\] there, \[0, 1, 2\] here\)"
+    ):
         run_sweep(sweep_config(seeds=3), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
     assert len(stored_records(tmp_path)) == 4
 

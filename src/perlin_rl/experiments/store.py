@@ -16,6 +16,7 @@ from typing import Any
 STORE_NAME = "results.sqlite"
 STATUSES = ("pending", "running", "complete", "failed")
 RECORD_KINDS = ("eval", "train")
+TABLES = ("meta", "runs", "evaluations")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (
@@ -85,6 +86,20 @@ class EvalRecord:
 _RECORD_COLUMNS = tuple(field.name for field in fields(EvalRecord))
 
 
+class DamagedStoreError(ValueError):
+    """A results store that SQLite cannot read, or that lacks the store's tables.
+
+    :param path: the database file
+    :param problem: what is wrong with it
+    :param salvageable: whether it is an SQLite database with damaged pages, from which
+        `sqlite3 PATH .recover` can read what is left (not an empty or a foreign file)
+    """
+
+    def __init__(self, path: Path, problem: str, salvageable: bool = False) -> None:
+        super().__init__(f"the results store {str(path)!r} is damaged: {problem}")
+        self.path, self.problem, self.salvageable = path, problem, salvageable
+
+
 def utc_now() -> str:
     """Return the current UTC time as an ISO 8601 string with seconds."""
     return datetime.now(UTC).isoformat(timespec="seconds")
@@ -106,17 +121,55 @@ class ResultsStore:
         if readonly:
             if not self.path.is_file():
                 raise ValueError(f"no results store at {str(self.path)!r}")
-            uri = f"{self.path.resolve().as_uri()}?mode=ro"
+            # mode=rw (never creating the file) and query_only rather than mode=ro: a read-only
+            # connection leaves the WAL's -wal and -shm files behind, while the last
+            # read-write connection to close removes them.
+            uri = f"{self.path.resolve().as_uri()}?mode=rw"
             self._db = sqlite3.connect(uri, uri=True, isolation_level=None, timeout=30.0)
         else:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             # isolation_level=None: transactions are explicit, one per write.
             self._db = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
         self._db.row_factory = sqlite3.Row
-        if not readonly:
-            self._db.execute("PRAGMA journal_mode=WAL")
-            self._db.execute("PRAGMA foreign_keys=ON")
-            self._db.executescript(_SCHEMA)
+        try:
+            if readonly:
+                self._db.execute("PRAGMA query_only = ON")
+            self._check_integrity(readonly)
+            if not readonly:
+                self._db.execute("PRAGMA journal_mode=WAL")
+                self._db.execute("PRAGMA foreign_keys=ON")
+                self._db.executescript(_SCHEMA)
+        except BaseException:
+            self._db.close()
+            raise
+
+    def _check_integrity(self, readonly: bool) -> None:
+        # At opening, so that a damaged file is named as such instead of failing a later query
+        # (or a sweep's first write) with a bare SQLite error.
+        try:
+            problems = [row[0] for row in self._db.execute("PRAGMA quick_check")]
+            tables = {row[0] for row in self._db.execute("SELECT name FROM sqlite_master")}
+        except sqlite3.DatabaseError as error:
+            code = error.sqlite_errorcode & 0xFF  # the primary code of an extended one
+            if code not in (sqlite3.SQLITE_CORRUPT, sqlite3.SQLITE_NOTADB):
+                raise  # locked, unreadable, out of memory: not damage of the file
+            salvageable = code == sqlite3.SQLITE_CORRUPT
+            raise DamagedStoreError(self.path, str(error), salvageable) from None
+        if problems != ["ok"]:
+            # Rows may span lines and start with a "*** in database main ***" heading.
+            lines = [line for row in problems for line in row.splitlines()]
+            found = [line.strip() for line in lines if line.strip() and not line.startswith("***")]
+            found = found or ["quick_check failed"]
+            more = len(found) - 1
+            extra = f" ({more} more problem{'s' if more > 1 else ''})" if more else ""
+            raise DamagedStoreError(self.path, f"{found[0]}{extra}", salvageable=True)
+        missing = [name for name in TABLES if name not in tables]
+        # A new (or empty) file gets its tables when opened for writing.
+        if missing and (readonly or tables):
+            if not tables and self.path.stat().st_size == 0:
+                raise DamagedStoreError(self.path, "the file is empty (0 bytes)")
+            absent = ", ".join(missing)
+            raise DamagedStoreError(self.path, f"no table {absent}: not a results store")
 
     @classmethod
     def in_dir(cls, out_dir: str | Path, readonly: bool = False) -> ResultsStore:

@@ -19,6 +19,7 @@ from functools import partial
 from importlib import metadata
 from pathlib import Path
 from types import FrameType
+from typing import Any
 
 from rich.progress import (
     BarColumn,
@@ -106,6 +107,26 @@ def _exclusive(out: Path) -> Iterator[None]:
         yield
 
 
+def output_dir(out: str | Path) -> Path:
+    """Create an output dir (and its parents) if needed.
+
+    :param out: the directory: new, or the output dir of an earlier sweep or run
+    :return: it as a Path
+    :raises ValueError: if it names a file, or cannot be created
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(
+            f"output dir {str(out)!r} is a file; give a directory (a new one, or the output "
+            "dir of an earlier sweep)"
+        )
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"cannot create output dir {str(out)!r}: {error.strerror}") from None
+    return out
+
+
 def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -> list[RunConfig]:
     """Put the sweep's runs in the store and return those still to do.
 
@@ -122,9 +143,10 @@ def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -
     digest = config_hash(document)
     stored = store.get_meta("sweep_hash")
     if stored is not None and stored != digest:
+        there = _differences(json.loads(store.get_meta("sweep_json") or "{}"), document)
         raise ValueError(
-            f"{str(store.path)!r} holds results of another sweep config (hash {stored}, this "
-            f"one {digest}); use another --out, or the config that made it"
+            f"{str(store.path)!r} holds results of another config ({there}); use another "
+            "--out, or the config that made it"
         )
     meta = {"sweep_hash": digest, "sweep_json": json.dumps(document, sort_keys=True)}
     if stored is None:
@@ -156,6 +178,27 @@ def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -
             )
     wanted = {"pending", "running"} | ({"failed"} if retry_failed else set())
     return [run for run in runs if stored_runs[run.run_id]["status"] in wanted]
+
+
+def _differences(stored: dict[str, Any], wanted: dict[str, Any], most: int = 3) -> str:
+    # Name what the store holds where it differs, so that a user sees which flag to change.
+    keys = [
+        key for key in sorted(stored.keys() | wanted.keys()) if stored.get(key) != wanted.get(key)
+    ]
+    parts = [
+        f"{key} {_short(stored.get(key))} there, {_short(wanted.get(key))} here"
+        for key in keys[:most]
+    ]
+    if len(keys) > most:
+        parts.append(f"{len(keys) - most} more keys differ")
+    return "; ".join(parts) or "an older sweep hash"
+
+
+def _short(value: Any, width: int = 60) -> str:
+    if isinstance(value, list) and all(isinstance(item, dict) and "name" in item for item in value):
+        value = [item["name"] for item in value]  # noise arms by name
+    text = json.dumps(value, sort_keys=True)
+    return text if len(text) <= width else text[: width - 3] + "..."
 
 
 class _StopOnSignal:
@@ -283,11 +326,11 @@ def run_sweep(
     :raises ValueError: on bad arguments, or a store made by another sweep config
     """
     check_backend(backend, workers, ray_address)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(out)
     with _exclusive(out), ResultsStore.in_dir(out) as store:
         todo = plan(store, config, retry_failed)
         total = len(store.runs())
+        print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
         if not todo:
             return _summary(store, total, {}, interrupted=False)
         runner = make_backend(backend, workers, run_fn, out, ray_address)
@@ -302,7 +345,8 @@ def train(
     """Train one run in this process, with SB3's progress bar, into an output dir's store.
 
     The run is a sweep of one: rerunning the same command skips it once complete, and
-    retries it if it failed. Ctrl-C raises KeyboardInterrupt with the run left to redo.
+    retries it if it failed. Ctrl-C or SIGTERM raises KeyboardInterrupt with the run put back
+    to pending.
 
     :param config: the run
     :param out: the output dir
@@ -311,8 +355,36 @@ def train(
     """
     settings = {name: getattr(config, name) for name in RunSettings.model_fields}
     sweep = SweepConfig(envs=[config.env], noises=[config.noise], seeds=[config.seed], **settings)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    with _exclusive(out), ResultsStore.in_dir(out) as store:
+    out = output_dir(out)
+    with _exclusive(out), ResultsStore.in_dir(out) as store, _interrupt_on_sigterm():
         todo = plan(store, sweep, retry_failed=True)
         return _drive(store, todo, InlineBackend(run_fn, out), len(store.runs()))
+
+
+@contextmanager
+def _interrupt_on_sigterm() -> Iterator[None]:
+    # A run in this process stops on SIGTERM as on Ctrl-C: KeyboardInterrupt, the run back to
+    # pending, instead of dying with it marked running.
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: FrameType | None) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _grid_line(config: SweepConfig, complete: int, todo: int) -> str:
+    # Said before the work starts: a suite times noises times seeds grows fast.
+    envs, noises, seeds = len(config.all_envs()), len(config.noises), len(config.seeds)
+    total = envs * noises * seeds
+    return (
+        f"sweep: {total} runs ({envs} envs x {noises} noises x {seeds} seeds) of "
+        f"{config.timesteps:,} steps, {total * config.timesteps:,} steps in all; "
+        f"{complete} complete, {todo} to run"
+    )

@@ -63,7 +63,9 @@ def line_values(
 
     Along a line the two lattice rows of a column combine into one linear function
     p_j (x - j) + q_j, so gradients are hashed once per lattice column and not per step. The
-    result equals `perlin(line_points(...), seed)` up to float32 rounding.
+    result equals `perlin(line_points(...), seed)` up to float32 rounding. The work per step
+    does not grow with k_speed: when steps skip columns (k_speed above 2), only the two
+    columns of each step's cell are hashed, not every column the block spans.
 
     :param seeds: uint64 array (m,), the Perlin seed of each env
     :param start: int64 array (m,), the first time step of each env
@@ -81,23 +83,38 @@ def line_values(
     column = column.astype(np.int64)
     first = column[0]
     n_cols = int((column[-1] - first).max()) + 2
+    env_keys = seed_key(seeds)
 
-    key = chain(seed_key(seeds)[:, None], first[:, None] + np.arange(n_cols))[:, :, None]
+    if n_cols <= 2 * n_steps:
+        # Steps fill the columns they span: hash each column once and gather cells.
+        pairs = _column_lines(env_keys[:, None], first[:, None] + np.arange(n_cols), y_frac, n_dims)
+        # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
+        cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
+        # One flat row index per (step, env): np.take copies contiguous rows, faster than 2-D
+        # fancy indexing.
+        row = column - first[None, :] + (np.arange(m) * (n_cols - 1))[None, :]
+        gathered = np.take(cells.reshape(m * (n_cols - 1), 4, n_dims), row, axis=0)
+    else:
+        # Steps skip columns: hash only both ends of each step's cell.
+        lower = _column_lines(env_keys[None, :], column, y_frac, n_dims)
+        upper = _column_lines(env_keys[None, :], column + 1, y_frac, n_dims)
+        gathered = np.concatenate([lower, upper], axis=2)
+    w = smoothstep(fx)
+    coef = np.stack([(1 - w) * fx, 1 - w, w * (fx - 1), w], axis=-1)
+    return np.einsum("smk,smkd->smd", coef, gathered)
+
+
+def _column_lines(
+    env_keys: np.ndarray, columns: np.ndarray, y_frac: float, n_dims: int
+) -> np.ndarray:
+    # (p_j, q_j) of column j on every line, as float32 array (*columns.shape, 2, n_dims):
+    # the lines' noise in the cell [j, j + 1] is p_j (x - j) + q_j blended with column j + 1's.
+    key = chain(env_keys, columns)[..., None]
     rows = ROW_STRIDE * np.arange(n_dims)
     angle_lo = unit_angle(chain(key, rows), np.float32)
     angle_hi = unit_angle(chain(key, rows + 1), np.float32)
     sy = np.float32(smoothstep(y_frac))
     fy = np.float32(y_frac)
-    # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
     slope = (1 - sy) * np.cos(angle_lo) + sy * np.cos(angle_hi)
     intercept = ((1 - sy) * fy) * np.sin(angle_lo) + (sy * (fy - 1)) * np.sin(angle_hi)
-    pairs = np.stack([slope, intercept], axis=2)
-    cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
-
-    # One flat row index per (step, env): np.take copies contiguous rows, faster than 2-D
-    # fancy indexing.
-    row = column - first[None, :] + (np.arange(m) * (n_cols - 1))[None, :]
-    gathered = np.take(cells.reshape(m * (n_cols - 1), 4, n_dims), row, axis=0)
-    w = smoothstep(fx)
-    coef = np.stack([(1 - w) * fx, 1 - w, w * (fx - 1), w], axis=-1)
-    return np.einsum("smk,smkd->smd", coef, gathered)
+    return np.stack([slope, intercept], axis=-2)
