@@ -1,10 +1,12 @@
 """Perlin noise of any dimension: lattice zeros, bound, C1 continuity, determinism, seeds."""
 
+import warnings
+
 import numpy as np
 import pytest
 
 from perlin_rl.noise import perlin
-from perlin_rl.noise.perlin import lattice_gradients
+from perlin_rl.noise.perlin import MAX_COORDINATE, lattice_gradients
 
 DIMS = [1, 2, 3, 4]
 
@@ -101,3 +103,13 @@ def test_bad_input():
         perlin(np.array([[0.5, np.nan]]))
     with pytest.raises(ValueError, match="seed must be an integer"):
         perlin(np.zeros((1, 2)), seed=0.5)
+
+
+def test_coordinates_out_of_range_are_refused_without_a_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for bad in (1e20, -1e20, MAX_COORDINATE):
+            with pytest.raises(ValueError, match="magnitude below 2\\^52"):
+                perlin(np.array([[bad, 0.5]]))
+        edge = np.array([[MAX_COORDINATE - 0.5, 0.5]])
+        assert np.isfinite(perlin(edge)).all()

@@ -12,6 +12,9 @@ import numpy as np
 
 from perlin_rl.noise.hashing import GOLDEN, chain, mix64, seed_key, standard_normal_pair, unit_angle
 
+# From 2^52 on a float64 has no fractional part: every point would be a lattice point (noise 0).
+MAX_COORDINATE = 2.0**52
+
 
 def smoothstep(t: np.ndarray) -> np.ndarray:
     """Return the smoothstep 3t^2 - 2t^3, the blending weight of the upper corner.
@@ -79,7 +82,8 @@ def perlin(points: np.ndarray, seed: int = 0) -> np.ndarray:
     are independent. The corner i of a cell gets weight prod_k s(t_k) if i_k is the upper
     corner, else 1 - s(t_k), with s the smoothstep (the blending of appendix G).
 
-    :param points: float array (..., n), n >= 1, of finite coordinates
+    :param points: float array (..., n), n >= 1, of finite coordinates of magnitude below
+        `MAX_COORDINATE` (2^52)
     :param seed: integer seed of the gradient field (taken modulo 2^64)
     :return: float64 array of shape `points.shape[:-1]`
     """
@@ -89,6 +93,12 @@ def perlin(points: np.ndarray, seed: int = 0) -> np.ndarray:
         raise ValueError(f"points must have shape (..., n) with n >= 1, got shape {pts.shape}")
     if not np.all(np.isfinite(pts)):
         raise ValueError("points must be finite; got NaN or infinite coordinates")
+    largest = float(np.max(np.abs(pts), initial=0.0))
+    if largest >= MAX_COORDINATE:
+        raise ValueError(
+            f"points must have coordinates of magnitude below 2^52 (there a float64 has no "
+            f"fractional part left), got one of {largest:.3g}"
+        )
     n = pts.shape[-1]
     flat = pts.reshape(-1, n)
     cell = np.floor(flat)
