@@ -1,10 +1,13 @@
+import ipaddress
 import os
 import time
+from contextlib import suppress
+from pathlib import Path
 
 import pytest
 import sweep_fakes
 
-from perlin_rl.experiments.backends import check_ray_address
+from perlin_rl.experiments.backends import LOOPBACK, check_ray_address, start_local_ray
 from perlin_rl.experiments.config import SweepConfig, validate
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.experiments.sweep import run_sweep
@@ -23,10 +26,9 @@ TINY = {
 
 @pytest.fixture(scope="session")
 def local_ray():
-    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
+    start_local_ray(num_cpus=2)
     import ray
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     yield ray
     ray.shutdown()
 
@@ -73,3 +75,49 @@ def test_a_failing_run_on_ray_is_recorded(tmp_path, local_ray):
     config = validate(SweepConfig, {**TINY, "timesteps": 1})
     summary = run_sweep(config, tmp_path, backend="ray", workers=2, run_fn=sweep_fakes.failing_run)
     assert (summary.complete, summary.failed) == (3, 1)
+
+
+def _descendants(pid: int) -> list[int]:
+    children = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        children += [int(c) for c in (task / "children").read_text().split()]
+    return [p for child in children for p in (child, *_descendants(child))]
+
+
+def _listening_addresses(pids: list[int]) -> dict[str, set[str]]:
+    # Process name -> the IPs of the TCP sockets it listens on, from /proc (no extra package).
+    inodes: dict[str, str] = {}
+    for pid in pids:
+        with suppress(OSError):
+            name = Path(f"/proc/{pid}/comm").read_text().strip()
+            for fd in Path(f"/proc/{pid}/fd").iterdir():
+                with suppress(OSError):
+                    target = os.readlink(fd)
+                    if target.startswith("socket:["):
+                        inodes[target[8:-1]] = name
+    found: dict[str, set[str]] = {}
+    for table in ("tcp", "tcp6"):
+        for line in Path(f"/proc/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            local, state, inode = fields[1], fields[3], fields[9]
+            if state != "0A" or inode not in inodes:  # 0A: LISTEN
+                continue
+            raw = bytes.fromhex(local.split(":")[0])
+            # The kernel prints each 32-bit word of the address in host (little-endian) order.
+            packed = b"".join(raw[i : i + 4][::-1] for i in range(0, len(raw), 4))
+            ip = ipaddress.ip_address(packed)
+            if isinstance(ip, ipaddress.IPv6Address) and ip.ipv4_mapped is not None:
+                ip = ip.ipv4_mapped
+            found.setdefault(inodes[inode], set()).add(str(ip))
+    return found
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's /proc")
+def test_the_local_ray_listens_on_loopback_only(local_ray):
+    assert local_ray.get_runtime_context().gcs_address.startswith(f"{LOOPBACK}:")
+    assert [node["NodeManagerAddress"] for node in local_ray.nodes()] == [LOOPBACK]
+    # Every TCP port that Ray's processes (GCS, raylet, agents, workers) listen on.
+    listening = _listening_addresses(_descendants(os.getpid()))
+    assert {"gcs_server", "raylet"} <= set(listening)
+    assert set().union(*listening.values()) == {LOOPBACK}

@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
+from types import ModuleType
 from typing import Any, Protocol
 from urllib.parse import urlsplit
 
@@ -29,6 +30,10 @@ from perlin_rl.experiments.store import EvalRecord
 BACKENDS = ("local", "ray")
 RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]
 RAY_CONNECT_TIMEOUT = 5.0
+LOOPBACK = "127.0.0.1"
+# Ray on Linux swaps 127.0.0.1 for the host's network address (and its servers then listen on
+# every interface) unless this switch of its own, read once when ray is imported, is off.
+_RAY_CLUSTER_SWITCH = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 _PR_SET_PDEATHSIG = 1
 
 
@@ -253,12 +258,49 @@ def check_ray_address(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> Non
         raise ValueError(f"Ray address {address!r} does not answer ({reason})") from None
 
 
+def _import_ray(local: bool) -> ModuleType:
+    # Both switches are read when ray is imported.
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    if local:
+        os.environ[_RAY_CLUSTER_SWITCH] = "0"
+    import ray
+
+    return ray
+
+
+def start_local_ray(num_cpus: int) -> None:
+    """Start a Ray of this machine only: every server on 127.0.0.1, no dashboard.
+
+    Usage statistics are off unless `RAY_USAGE_STATS_ENABLED` says otherwise. For a dashboard,
+    or a cluster of several machines, start Ray yourself and pass its address.
+
+    :param num_cpus: the CPUs the local Ray offers to tasks
+    :raises ValueError: if Ray, imported before with its cluster mode on, started elsewhere
+    """
+    ray = _import_ray(local=True)
+    ray.init(
+        num_cpus=num_cpus,
+        _node_ip_address=LOOPBACK,
+        include_dashboard=False,
+        log_to_driver=False,
+        configure_logging=False,
+    )
+    address = ray.get_runtime_context().gcs_address
+    if address.rsplit(":", 1)[0] != LOOPBACK:
+        ray.shutdown()
+        raise ValueError(
+            f"the local Ray started on {address}, not on {LOOPBACK}: ray was imported before "
+            f"perlin-rl could set {_RAY_CLUSTER_SWITCH}=0; set it in the environment, or pass "
+            "--ray-address"
+        )
+
+
 class RayBackend:
     """Runs each config as a Ray task with one CPU.
 
     With an address it joins that cluster (which must have perlin-rl installed, and a shared
     output dir for TensorBoard logs and models); without one it uses the Ray this process
-    already initialised, or starts a local one with `workers` CPUs.
+    already initialised, or starts a local one with `workers` CPUs on 127.0.0.1 only.
 
     :param workers: tasks in flight at once; None = the cluster's CPUs
     :param run_fn: the training function (importable on the workers)
@@ -271,18 +313,16 @@ class RayBackend:
     def __init__(
         self, workers: int | None, run_fn: RunFn, out: Path | None, address: str | None = None
     ) -> None:
-        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-        import ray
-
+        ray = _import_ray(local=address is None)
         self._ray = ray
         self._owns = not ray.is_initialized()
-        if self._owns:
-            if address is not None:
-                check_ray_address(address)
+        if self._owns and address is None:
+            start_local_ray(workers or os.cpu_count() or 1)
+        elif self._owns:
+            check_ray_address(address)
             try:
                 ray.init(
                     address=address,
-                    num_cpus=None if address is not None else (workers or os.cpu_count()),
                     include_dashboard=False,
                     log_to_driver=False,
                     configure_logging=False,
