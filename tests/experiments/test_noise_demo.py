@@ -1,7 +1,9 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from perlin_rl.experiments.noise_demo import noise_statistics
+from perlin_rl.experiments.noise_demo import TABLE_COLUMNS, noise_statistics
 
 T, ROLLOUTS = 2000, 256
 
@@ -34,3 +36,11 @@ def test_a_constant_offset_per_rollout_is_measured_as_mean_spread():
     stats = noise_statistics(x)
     assert stats["rollout_mean_spread"] == pytest.approx(offsets.std(), rel=0.01)
     assert stats["rollout_std_drift"] == pytest.approx(0.99, abs=0.001)
+
+
+def test_docs_show_and_describe_every_column_of_the_table():
+    docs = (Path(__file__).parents[2] / "docs" / "noise.md").read_text()
+    section = docs.split("## Per-kind statistics")[1].split("\n## ")[0]
+    assert "| " + " | ".join(TABLE_COLUMNS) + " |" in section
+    for column in TABLE_COLUMNS[1:]:
+        assert f"**{column}**" in section, column

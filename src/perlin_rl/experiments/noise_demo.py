@@ -23,6 +23,17 @@ FIGURE5_STEPS = 100
 HISTOGRAM_STEPS = 2000
 # The pooled statistics use this many envs x dimensions, each a rollout of HISTOGRAM_STEPS.
 STATS_SHAPE = (16, 4)
+# The columns of the statistics table; docs/noise.md ("Per-kind statistics") describes each.
+TABLE_COLUMNS = (
+    "noise",
+    "mean",
+    "std",
+    "rollout std",
+    "mean spread",
+    "std drift",
+    "lag-1 autocorr",
+    "MSJ",
+)
 
 
 @dataclass(frozen=True)
@@ -171,8 +182,8 @@ def write_noise_table(md_path: Path, csv_path: Path, seed: int) -> list[dict[str
         f"steps (seed {seed}). Rollout std: the mean std within one rollout; mean spread: the "
         "std over rollouts of a rollout's mean; std drift: the mean |rollout std - 1|.",
         "",
-        "| noise | mean | std | rollout std | mean spread | std drift | lag-1 autocorr | MSJ |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| " + " | ".join(TABLE_COLUMNS) + " |",
+        "| --- |" + " ---: |" * (len(TABLE_COLUMNS) - 1),
     ]
     lines += [
         f"| {r['noise']} | {r['mean']:+.3f} | {r['std']:.3f} | {r['rollout_std']:.3f} "
