@@ -185,3 +185,19 @@ def test_training_successes_are_counted_per_noise_for_envs_with_is_success(tmp_p
 
 def test_envs_without_is_success_have_no_training_success_section(report):
     assert "## Success during training" not in report.read_text()
+
+
+def test_a_suite_of_one_env_has_no_standard_error(report):
+    text = report.read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| mountaincar | 1 |"))
+    cells = row.strip("|").split("|")[2:]
+    assert [cell.strip().endswith("± n/a") for cell in cells] == [True] * len(NOISES)
+    assert "± 0.000" not in row
+
+
+def test_the_report_leaves_no_file_beside_the_store(report):
+    assert sorted(path.name for path in report.parent.iterdir()) == [
+        "figures",
+        "report.md",
+        "results.sqlite",
+    ]

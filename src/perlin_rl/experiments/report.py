@@ -11,6 +11,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from perlin_rl.experiments.report_figures import (
@@ -196,10 +197,13 @@ def _normalized_section(
     plot_normalized(normalised, overall, noises, figures / "normalized_overall.png")
     rows = []
     for title, envs in {**suites, **overall}.items():
-        mean, se = mean_se(normalised.loc[envs].to_numpy().T, axis=1)
+        scores = normalised.loc[envs].to_numpy().T
+        mean, se = mean_se(scores, axis=1)
+        # One env has no standard error: n/a, not a spurious 0.
+        counts = np.sum(~np.isnan(scores), axis=1)
         cells = [
-            f"{m:.3f} ± {s:.3f}" if not math.isnan(m) else "n/a"
-            for m, s in zip(mean, se, strict=True)
+            "n/a" if math.isnan(m) else f"{m:.3f} ± {s:.3f}" if n > 1 else f"{m:.3f} ± n/a"
+            for m, s, n in zip(mean, se, counts, strict=True)
         ]
         rows.append([title, str(len(envs)), *cells])
     return [
