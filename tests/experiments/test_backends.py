@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 import sweep_fakes
 
-from perlin_rl.experiments.backends import LOOPBACK, check_ray_address, start_local_ray
 from perlin_rl.experiments.config import SweepConfig
 from perlin_rl.experiments.config_parsing import validate
+from perlin_rl.experiments.ray_backend import LOOPBACK, check_ray_address, start_local_ray
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.experiments.sweep import run_sweep
 

@@ -188,3 +188,16 @@ def test_a_killed_sweep_resumes_with_nothing_lost_or_duplicated(tmp_path, kill):
     summary = run_sweep(config, tmp_path, workers=2, run_fn=sweep_fakes.fake_run)
     assert (summary.complete, summary.failed, summary.pending) == (8, 0, 0)
     assert as_sorted(stored_records(tmp_path)) == expected(config)
+
+
+def test_a_store_of_other_noise_parameters_names_the_arm_that_differs(tmp_path):
+    slow = {"name": "perlin", "kind": "perlin", "noise_kwargs": {"k_speed": 0.1}}
+    run_sweep(sweep_config(noises=[slow]), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
+    with pytest.raises(ValueError) as caught:
+        run_sweep(sweep_config(noises=["perlin"]), tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
+    message = str(caught.value)
+    assert (
+        'noises {"kind": "perlin", "name": "perlin", "noise_kwargs": {"k_speed": 0.1}} there'
+        in message
+    )
+    assert '{"kind": "perlin", "name": "perlin", "noise_kwargs": {}} here' in message

@@ -185,18 +185,31 @@ def _differences(stored: dict[str, Any], wanted: dict[str, Any], most: int = 3) 
     keys = [
         key for key in sorted(stored.keys() | wanted.keys()) if stored.get(key) != wanted.get(key)
     ]
-    parts = [
-        f"{key} {_short(stored.get(key))} there, {_short(wanted.get(key))} here"
-        for key in keys[:most]
-    ]
+    parts = []
+    for key in keys[:most]:
+        there, here = _distinguish(stored.get(key), wanted.get(key))
+        parts.append(f"{key} {_short(there)} there, {_short(here)} here")
     if len(keys) > most:
         parts.append(f"{len(keys) - most} more keys differ")
     return "; ".join(parts) or "an older sweep hash"
 
 
-def _short(value: Any, width: int = 60) -> str:
-    if isinstance(value, list) and all(isinstance(item, dict) and "name" in item for item in value):
-        value = [item["name"] for item in value]  # noise arms by name
+def _distinguish(there: Any, here: Any) -> tuple[Any, Any]:
+    # Noise arms by name when the names differ, else the first arm that differs in full.
+    arms = [
+        value
+        for value in (there, here)
+        if isinstance(value, list) and all(isinstance(arm, dict) and "name" in arm for arm in value)
+    ]
+    if len(arms) < 2:
+        return there, here
+    names = ([arm["name"] for arm in there], [arm["name"] for arm in here])
+    if names[0] != names[1]:
+        return names
+    return next((a, b) for a, b in zip(there, here, strict=True) if a != b)
+
+
+def _short(value: Any, width: int = 90) -> str:
     text = json.dumps(value, sort_keys=True)
     return text if len(text) <= width else text[: width - 3] + "..."
 
