@@ -182,30 +182,26 @@ def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -
 
 def _differences(stored: dict[str, Any], wanted: dict[str, Any], most: int = 3) -> str:
     # Name what the store holds where it differs, so that a user sees which flag to change.
-    keys = [
-        key for key in sorted(stored.keys() | wanted.keys()) if stored.get(key) != wanted.get(key)
+    keys = [k for k in sorted(stored.keys() | wanted.keys()) if stored.get(k) != wanted.get(k)]
+    parts = [
+        "{} {} there, {} here".format(key, *map(_short, _arms(stored.get(key), wanted.get(key))))
+        for key in keys[:most]
     ]
-    parts = []
-    for key in keys[:most]:
-        there, here = _distinguish(stored.get(key), wanted.get(key))
-        parts.append(f"{key} {_short(there)} there, {_short(here)} here")
     if len(keys) > most:
         parts.append(f"{len(keys) - most} more keys differ")
     return "; ".join(parts) or "an older sweep hash"
 
 
-def _distinguish(there: Any, here: Any) -> tuple[Any, Any]:
-    # Noise arms by name when the names differ, else the first arm that differs in full.
-    arms = [
-        value
-        for value in (there, here)
-        if isinstance(value, list) and all(isinstance(arm, dict) and "name" in arm for arm in value)
-    ]
-    if len(arms) < 2:
+def _arms(there: Any, here: Any) -> tuple[Any, Any]:
+    # Noise arms by name when the names differ, else the first arm that differs, in full.
+    def names(value: Any) -> list[str] | None:
+        named = isinstance(value, list) and all(isinstance(a, dict) and "name" in a for a in value)
+        return [arm["name"] for arm in value] if named else None
+
+    if names(there) is None or names(here) is None:
         return there, here
-    names = ([arm["name"] for arm in there], [arm["name"] for arm in here])
-    if names[0] != names[1]:
-        return names
+    if names(there) != names(here):
+        return names(there), names(here)
     return next((a, b) for a, b in zip(there, here, strict=True) if a != b)
 
 
