@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from perlin_rl.noise import make_noise, perlin
+from perlin_rl.noise.fields import FIELDS
 from perlin_rl.noise.lines import line_points, line_values
 
 from .helpers import run
@@ -61,13 +62,14 @@ def test_values_are_bit_identical_to_the_engine_that_hashed_every_column(k_speed
     assert np.array_equal(step.ravel(), np.array(STEP_999[k_speed], dtype=np.float32))
 
 
+@pytest.mark.parametrize("field", FIELDS)
 @pytest.mark.parametrize("k_speed", [2.5, 7.3, 3333.3])
-def test_a_block_that_skips_columns_equals_its_steps_one_at_a_time(k_speed):
+def test_a_block_that_skips_columns_equals_its_steps_one_at_a_time(k_speed, field):
     seeds = np.array([3, 2**63 + 1, 99], dtype=np.uint64)
     start = np.array([0, 17, 4000], dtype=np.int64)
-    block = line_values(seeds, start, 200, k_speed, 0.14, 4)
+    block = line_values(seeds, start, 200, k_speed, 0.14, 4, field)
     # One step spans at most two columns, so each single step hashes its cell's columns.
-    single = [line_values(seeds, start + i, 1, k_speed, 0.14, 4)[0] for i in range(200)]
+    single = [line_values(seeds, start + i, 1, k_speed, 0.14, 4, field)[0] for i in range(200)]
     assert np.array_equal(block, np.stack(single))
 
 
