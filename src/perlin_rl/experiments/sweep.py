@@ -143,9 +143,9 @@ def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -
     digest = config_hash(document)
     stored = store.get_meta("sweep_hash")
     if stored is not None and stored != digest:
-        there = _differences(json.loads(store.get_meta("sweep_json") or "{}"), document)
+        differs = _differences(json.loads(store.get_meta("sweep_json") or "{}"), document)
         raise ValueError(
-            f"{str(store.path)!r} holds results of another config ({there}); use another "
+            f"{str(store.path)!r} holds results of another config ({differs}); use another "
             "--out, or the config that made it"
         )
     meta = {"sweep_hash": digest, "sweep_json": json.dumps(document, sort_keys=True)}
