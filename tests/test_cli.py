@@ -235,11 +235,11 @@ def test_a_report_of_an_empty_store_file_exits_2(tmp_path, capsys):
     assert err.count("\n") == 1 and "the file is empty (0 bytes)" in err
 
 
-@pytest.mark.parametrize("command", list(WRITERS))
+@pytest.mark.parametrize("command", [*WRITERS, "demo"])
 def test_an_out_that_is_a_file_exits_2(tmp_path, capsys, command):
     taken = tmp_path / "some.yaml"
     taken.write_text("envs: []\n")
-    assert main([*WRITERS[command], "--out", str(taken)]) == 2
+    assert main([*WRITERS.get(command, [command]), "--out", str(taken)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"output dir {str(taken)!r} is a file; give a directory" in err

@@ -41,9 +41,9 @@ def run_demo(out: str | Path = "demo-out", workers: int | None = None) -> Path:
     from perlin_rl.experiments.box_figure import write_box_figure
     from perlin_rl.experiments.noise_demo import write_noise_figures
     from perlin_rl.experiments.report import write_report
-    from perlin_rl.experiments.sweep import run_sweep
+    from perlin_rl.experiments.sweep import output_dir, run_sweep
 
-    out = Path(out)
+    out = output_dir(out)
     write_noise_figures(out / "noise", seed=0)
     print(f"figures 5 and 2: {out / 'noise'}")
     coverage = write_box_figure(out / "box_figure.png", seed=0)
