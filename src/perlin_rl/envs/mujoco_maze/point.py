@@ -1,0 +1,40 @@
+"""The Point agent's step: upstream's unicycle kinematics, pure numpy.
+
+The action ``(forward, turn)`` changes the state directly: the heading turns by ``turn``
+(wrapped once into [-pi, pi]), then the position moves ``forward`` along the new heading.
+Upstream then clips the velocities to :data:`.agents.POINT_VELOCITY_LIMIT` and runs one
+physics step, in which the remaining velocity (reset noise, wall contacts) moves the point too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perlin_rl.envs.mujoco_maze.agents import POINT_VELOCITY_LIMIT
+
+
+def wrap_heading(heading: float) -> float:
+    """Add or subtract one turn if the heading left [-pi, pi] (upstream wraps only once)."""
+    if heading < -np.pi:
+        return heading + 2.0 * np.pi
+    if heading > np.pi:
+        return heading - 2.0 * np.pi
+    return heading
+
+
+def point_kinematics(
+    qpos: np.ndarray, qvel: np.ndarray, action: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the state the physics step starts from: ``(qpos, qvel)`` after the action.
+
+    :param qpos: the whole qpos; entries 0, 1, 2 are x, y and heading of the point, the rest
+        (movable blocks, balls) is left as it is.
+    :param qvel: the whole qvel; every entry is clipped, as upstream does.
+    :param action: ``(forward, turn)``, already clipped to the action box.
+    """
+    qpos = qpos.copy()
+    heading = wrap_heading(qpos[2] + action[1])
+    qpos[2] = heading
+    qpos[0] += np.cos(heading) * action[0]
+    qpos[1] += np.sin(heading) * action[0]
+    return qpos, np.clip(qvel, -POINT_VELOCITY_LIMIT, POINT_VELOCITY_LIMIT)
