@@ -10,7 +10,15 @@ def _in_space(space, obs):
     return all(space.contains(o.astype(space.dtype)) for o in obs)
 
 
-@pytest.mark.parametrize("env_id", REGISTERED_IDS)
+# The MujocoMaze port's ids are all built in tests/envs/test_mujoco_maze_env.py; one per agent here.
+_SAMPLED_IDS = [i for i in REGISTERED_IDS if not i.startswith("MujocoMaze/")] + [
+    "MujocoMaze/PointUMaze-v0",
+    "MujocoMaze/AntUMaze-v0",
+    "MujocoMaze/SwimmerUMaze-v0",
+]
+
+
+@pytest.mark.parametrize("env_id", _SAMPLED_IDS)
 def test_registered_envs_reset_and_step_flattened(env_id):
     venv = make_env(env_id, n_envs=2, seed=0, normalize=False)
     obs = venv.reset()
@@ -30,7 +38,7 @@ def test_first_env_of_every_suite_resets_and_steps(suite):
     assert _in_space(venv.observation_space, obs)
     obs, reward, _done, infos = venv.step(np.stack([venv.action_space.sample()] * 2))
     assert _in_space(venv.observation_space, obs) and np.all(np.isfinite(reward))
-    if suite in ("mazes", "mujocomaze", "metaworld"):
+    if suite in ("mazes", "mujocomaze", "d4rlmaze", "metaworld"):
         assert all(isinstance(i["is_success"], bool) for i in infos)
     venv.close()
 

@@ -9,7 +9,7 @@ from perlin_rl.envs import MetaWorldClipSchedule, make_env, noise_kwargs, normal
 
 
 def test_base_table_1():
-    for suite in ("base", "mountaincar", "mazes", "mujocomaze", "dmc"):
+    for suite in ("base", "mountaincar", "mazes", "mujocomaze", "d4rlmaze", "dmc"):
         p = preset(suite, "perlin")
         assert p["n_steps"] * 4 == 2048
         assert (p["batch_size"], p["n_epochs"], p["learning_rate"]) == (128, 10, 2.5e-4)

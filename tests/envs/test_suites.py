@@ -5,7 +5,9 @@ from perlin_rl.envs.suites import Suite
 
 
 def test_every_suite_is_there_with_its_ids():
-    assert set(SUITES) == {"mountaincar", "mazes", "mujocomaze", "dmc", "pybullet", "metaworld"}
+    assert set(SUITES) == {
+        "mountaincar", "mazes", "mujocomaze", "d4rlmaze", "dmc", "pybullet", "metaworld"
+    }
     for name, ids in SUITES.items():
         assert ids and all(i.startswith(f"{name}/") for i in ids)
     assert len(SUITES["metaworld"]) == 50
@@ -16,7 +18,11 @@ def test_every_suite_is_there_with_its_ids():
         "pybullet/Walker2DBulletEnv-v0",
     ]
     assert SUITES["dmc"][0] == "dmc/cartpole-swingup_sparse"
-    assert "mujocomaze/AntMaze_LargeDense-v5" in SUITES["mujocomaze"]
+    assert "d4rlmaze/AntMaze_LargeDense-v5" in SUITES["d4rlmaze"]
+    assert "mujocomaze/PointUMaze-v0" in SUITES["mujocomaze"]
+    assert "mujocomaze/Ant4Rooms-v2" in SUITES["mujocomaze"]
+    assert not any("Swimmer" in i or "Dense" in i for i in SUITES["mujocomaze"])
+    assert len(SUITES["mujocomaze"]) == 30 + 25  # upstream's Point and Ant ids
 
 
 @pytest.mark.parametrize(
@@ -26,7 +32,10 @@ def test_every_suite_is_there_with_its_ids():
         ("dm_control/cheetah-run-v0", "dmc"),
         ("MountainCarContinuous-v0", "mountaincar"),
         ("PerlinRL/MazeRandomGoal-v0", "mazes"),
-        ("PointMaze_Medium-v3", "mujocomaze"),
+        ("PointMaze_Medium-v3", "d4rlmaze"),
+        ("MujocoMaze/Point4Rooms-v1", "mujocomaze"),
+        ("MujocoMaze/SwimmerUMaze-v0", "base"),
+        ("PerlinRL/MazeStatic-v1", "mazes"),
         ("metaworld/push-v3", "metaworld"),
         ("pybullet/AntBulletEnv-v0", "pybullet"),
         ("Pendulum-v1", "base"),
@@ -41,6 +50,12 @@ def test_actions_are():
     assert actions_are("metaworld/reach-v3") == "velocity"
     assert actions_are("PerlinRL/ExplorationBox-v0") == "velocity"
     assert actions_are("mazes/MazeStatic-v0") == "acceleration"
+    assert actions_are("mazes/MazeStatic-v1") == "velocity"
+    assert actions_are("PerlinRL/MazeRandomGoal-v1") == "velocity"
+    assert actions_are("mujocomaze/PointUMaze-v0") == "velocity"
+    assert actions_are("MujocoMaze/PointUMazeDense-v0") == "velocity"
+    assert actions_are("mujocomaze/AntUMaze-v0") == "acceleration"
+    assert actions_are("MujocoMaze/SwimmerUMaze-v1") == "acceleration"
     assert actions_are("dmc/walker-run") == "acceleration"
     assert actions_are("Pendulum-v1") == "acceleration"
 

@@ -40,7 +40,7 @@ def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]
         return make_metaworld_env(task, seed)
     if suite.name == "dmc":
         import shimmy  # noqa: F401  registers dm_control/* with gymnasium
-    if suite.name == "mujocomaze":
+    if suite.name == "d4rlmaze":
         import gymnasium_robotics
 
         gym.register_envs(gymnasium_robotics)

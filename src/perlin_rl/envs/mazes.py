@@ -1,6 +1,7 @@
-"""The paper's two custom mazes (section 4.2, figure 7) on gymnasium-robotics' PointMaze.
+"""The custom mazes v0 (section 4.2, figure 7) on gymnasium-robotics' force-driven PointMaze.
 
-A MuJoCo ball in a maze of long corridors and dead ends, a sparse reward only at the goal.
+A MuJoCo ball pushed by forces in a maze of long corridors and dead ends, a sparse reward only
+at the goal. The v1 mazes, on the MujocoMaze Point agent, are in :mod:`.mujoco_maze.corners`.
 """
 
 from __future__ import annotations
@@ -12,37 +13,16 @@ from gymnasium.utils import EzPickle
 from gymnasium_robotics.envs.maze.maps import GOAL, RESET
 from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
 
-# "#" wall, "." free, "S" start, "G" goal cell; row 0 is the top (north) of the maze.
-LAYOUT = (
-    "#########",
-    "#G#...#G#",
-    "#.#.#.#.#",
-    "#.#.#...#",
-    "#...#####",
-    "###.#...#",
-    "#...#.#.#",
-    "#S#...#G#",
-    "#########",
-)
-"""The maze: the start bottom-left, a corridor to each of the three other corners, which are dead
-ends of one another. Shortest paths from the start in cells: top-left 10, bottom-right 12,
-top-right 16 (through the north branch, past the top-left's turn-off)."""
+from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL, check_corners
 
-CORNERS = {"top_left": (1, 1), "top_right": (1, 7), "bottom_right": (7, 7)}
-"""The goal cells (row, column) of :data:`LAYOUT`."""
-
-START_CELL = (7, 1)
-"""The start cell (row, column), bottom-left."""
-
+__all__ = ["CORNERS", "LAYOUT", "START_CELL", "CornerMazeEnv", "maze_map"]
 
 def maze_map(goals: tuple[str, ...]) -> list[list[int | str]]:
     """PointMaze's ``maze_map`` of :data:`LAYOUT` with goals at the named corners only.
 
     :param goals: names of :data:`CORNERS`; the other corners are free cells.
     """
-    unknown = sorted(set(goals) - set(CORNERS))
-    if unknown:
-        raise ValueError(f"unknown corners {unknown}; choose from: {', '.join(CORNERS)}")
+    check_corners(goals)
     goal_cells = {CORNERS[g] for g in goals}
     cell = {"#": 1, ".": 0, "S": RESET, "G": 0}
     rows = [[cell[c] for c in line] for line in LAYOUT]

@@ -6,8 +6,10 @@ An env id is ``"<suite>/<task>"`` (``"dmc/cartpole-swingup_sparse"``); plain gym
 from __future__ import annotations
 
 import importlib.util
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
+
+from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
 
 ActionKind = Literal["velocity", "acceleration"]
 
@@ -25,6 +27,8 @@ class Suite:
         ``"metaworld"``.
     :param actions_are: what the actions set, for the mean squared jerk (appendix B.1): forces
         and torques are ``"acceleration"``, position increments are ``"velocity"``.
+    :param velocity_tasks: the tasks whose actions are velocities in a suite of
+        ``"acceleration"`` (MujocoMaze's Point beside its Ant, the v1 mazes beside v0).
     :param modules: the modules the suite imports; a missing one is reported with ``pip``.
     :param pip: the ``pip install`` arguments that bring the modules in.
     """
@@ -35,6 +39,11 @@ class Suite:
     actions_are: ActionKind
     modules: tuple[str, ...]
     pip: str
+    velocity_tasks: tuple[str, ...] = field(default=())
+
+    def task_actions(self, task: str) -> ActionKind:
+        """Return what a task's actions set (see ``actions_are`` and ``velocity_tasks``)."""
+        return "velocity" if task in self.velocity_tasks else self.actions_are
 
     @property
     def env_ids(self) -> list[str]:
@@ -45,6 +54,8 @@ class Suite:
         """Return the gymnasium id behind a task (pybullet and metaworld tasks: the task)."""
         if self.name == "mazes":
             return f"PerlinRL/{task}"
+        if self.name == "mujocomaze":
+            return f"MujocoMaze/{task}"
         if self.name == "dmc":
             return f"dm_control/{task}-v0"
         return task
@@ -80,8 +91,16 @@ _DMC_TASKS = (
     "walker-walk",
 )
 
-# mujoco-maze (the paper's MujocoMaze) needs the retired mujoco-py; gymnasium-robotics' maps of
-# the same D4RL lineage stand in, sparse and dense.
+# The paper's MujocoMaze: our port of mujoco-maze 0.2.0, every id upstream registers for its
+# Point and Ant agents (perlin_rl.envs.mujoco_maze).
+_MUJOCO_MAZE_TASKS = tuple(
+    i.removeprefix("MujocoMaze/")
+    for i, kw in MUJOCO_MAZE_IDS.items()
+    if kw["agent"] in ("Point", "Ant") and not kw.get("dense")
+)
+
+# gymnasium-robotics' PointMaze and AntMaze (D4RL's maps), sparse and dense: the stand-in for
+# MujocoMaze before the port, kept as a suite of its own.
 _MAZE_MAPS = ("UMaze", "UMazeDense", "Medium", "MediumDense", "Large", "LargeDense")
 
 _METAWORLD_TASKS = (
@@ -146,16 +165,27 @@ _SUITE_LIST = (
         ("gymnasium",),
         "gymnasium",
     ),
+    # v0: gymnasium-robotics' force-driven ball; v1: MujocoMaze's kinematic Point.
     Suite(
         "mazes",
-        ("MazeStatic-v0", "MazeRandomGoal-v0"),
+        ("MazeStatic-v0", "MazeRandomGoal-v0", "MazeStatic-v1", "MazeRandomGoal-v1"),
         "base",
         "acceleration",
         ("gymnasium_robotics", "mujoco"),
         "gymnasium-robotics==1.4.2 mujoco==3.3.0",
+        velocity_tasks=("MazeStatic-v1", "MazeRandomGoal-v1"),
     ),
     Suite(
         "mujocomaze",
+        _MUJOCO_MAZE_TASKS,
+        "base",
+        "acceleration",
+        ("mujoco",),
+        "mujoco==3.3.0",
+        velocity_tasks=tuple(t for t in _MUJOCO_MAZE_TASKS if t.startswith("Point")),
+    ),
+    Suite(
+        "d4rlmaze",
         tuple(f"PointMaze_{m}-v3" for m in _MAZE_MAPS)
         + tuple(f"AntMaze_{m}-v5" for m in _MAZE_MAPS),
         "base",
@@ -211,8 +241,12 @@ _BY_GYM_ID: dict[str, tuple[Suite, str]] = {
     for t in s.tasks
 }
 
-# Our own gymnasium ids outside every suite and what their actions set.
-_OWN_ACTIONS: dict[str, ActionKind] = {"PerlinRL/ExplorationBox-v0": "velocity"}
+# Our own gymnasium ids outside every suite whose actions are velocities (the rest, e.g. the
+# Swimmer mazes, act through torques).
+_OWN_ACTIONS: dict[str, ActionKind] = {
+    "PerlinRL/ExplorationBox-v0": "velocity",
+    **{i: "velocity" for i, kw in MUJOCO_MAZE_IDS.items() if kw["agent"] == "Point"},
+}
 
 
 def resolve(env_id: str) -> tuple[Suite | None, str]:
@@ -256,7 +290,7 @@ def actions_are(env_id: str) -> ActionKind:
     suite, task = resolve(env_id)
     if suite is None:
         return _OWN_ACTIONS.get(task, "acceleration")
-    return suite.actions_are
+    return suite.task_actions(task)
 
 
 def get_suite(name: str) -> Suite:

@@ -19,7 +19,7 @@ from perlin_rl.envs.mujoco_maze.collision import WallCollider, wall_segments
 from perlin_rl.envs.mujoco_maze.point import point_kinematics
 from perlin_rl.envs.mujoco_maze.render import TopDownPainter
 from perlin_rl.envs.mujoco_maze.structure import xy_limits
-from perlin_rl.envs.mujoco_maze.tasks import AGENTS, TaskSpec, task_spec
+from perlin_rl.envs.mujoco_maze.tasks import AGENTS, TaskSpec, dense_variant, task_spec
 
 RESTITUTION = 0.8
 """Upstream's ``restitution_coef``: the share of the move past a wall that bounces back."""
@@ -52,6 +52,8 @@ class MujocoMazeEnv(gym.Env):
     :param task: an upstream task name (see :data:`.tasks.TASKS`) or a :class:`TaskSpec`.
     :param version: the task's reward variant (the ``-v<k>`` of upstream's id); ignored for a
         :class:`TaskSpec`.
+    :param dense: use the task's real dense variant (:func:`.tasks.dense_variant`: minus the
+        distance to the goal over the scale) instead of ``version``.
     :param scale: the cell size; None: upstream's for this agent and task.
     :param restitution: the Point's wall bounce (upstream's 0.8).
     :param render_mode: None or ``"rgb_array"`` (a top-down picture, :mod:`.render`).
@@ -64,13 +66,17 @@ class MujocoMazeEnv(gym.Env):
         agent: str = "Point",
         task: str | TaskSpec = "UMaze",
         version: int = 0,
+        dense: bool = False,
         scale: float | None = None,
         restitution: float = RESTITUTION,
         render_mode: str | None = None,
     ) -> None:
         if agent not in AGENT_SPECS:
             raise ValueError(f"unknown maze agent '{agent}'; choose one of: {', '.join(AGENTS)}")
-        spec = task if isinstance(task, TaskSpec) else task_spec(task, version)
+        if isinstance(task, TaskSpec):
+            spec = task
+        else:
+            spec = dense_variant(task) if dense else task_spec(task, version)
         if scale is None:
             scale = spec.scale_for(agent)
             if scale is None:
