@@ -6,6 +6,8 @@ border open floor, pushed out by the agent's radius, so the agent's centre is th
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from perlin_rl.envs.mujoco_maze.structure import WALL, Structure, cells, is_free, robot_offset
@@ -60,6 +62,8 @@ class WallCollider:
         self._p1 = segments[:, 0]
         self._v = segments[:, 1] - segments[:, 0]
         self._norm2 = np.sum(self._v**2, axis=1)
+        self._lo = segments.min(axis=1)
+        self._hi = segments.max(axis=1)
 
     def detect(self, old: np.ndarray, new: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """Return the first wall crossing of the move ``old -> new``, or None.
@@ -72,24 +76,35 @@ class WallCollider:
             image of ``new`` in the wall's line.
         """
         move = new - old
-        if np.hypot(move[0], move[1]) <= _MIN_MOVE or len(self._p1) == 0:
+        if math.hypot(move[0], move[1]) <= _MIN_MOVE:
             return None
-        vx, vy = self._v[:, 0], self._v[:, 1]
-        to_old = old - self._p1
-        to_new = new - self._p1
+        # Only segments whose bounding box meets the move's can be crossed (an exact filter:
+        # the test below runs on them alone, with upstream's arithmetic).
+        near = np.flatnonzero(
+            ((self._lo <= np.maximum(old, new)) & (self._hi >= np.minimum(old, new))).all(axis=1)
+        )
+        if near.size == 0:
+            return None
+        p1, p2, v = self._p1[near], self.segments[near, 1], self._v[near]
+        vx, vy = v[:, 0], v[:, 1]
+        to_old = old - p1
+        to_new = new - p1
         wall_sides = _cross(vx, vy, to_old[:, 0], to_old[:, 1]) * _cross(
             vx, vy, to_new[:, 0], to_new[:, 1]
         )
-        from_p1 = self._p1 - old
-        from_p2 = self.segments[:, 1] - old
+        from_p1 = p1 - old
+        from_p2 = p2 - old
         move_sides = _cross(move[0], move[1], from_p1[:, 0], from_p1[:, 1]) * _cross(
             move[0], move[1], from_p2[:, 0], from_p2[:, 1]
         )
-        hits = np.flatnonzero((wall_sides <= 0.0) & (move_sides <= 0.0))
-        if hits.size == 0:
+        crossed = np.flatnonzero((wall_sides <= 0.0) & (move_sides <= 0.0))
+        if crossed.size == 0:
             return None
-        a = _cross(vx[hits], vy[hits], move[0], move[1])
-        b = _cross(vx[hits], vy[hits], from_p2[hits, 0], from_p2[hits, 1])
+        hits = near[crossed]
+        from_p2 = from_p2[crossed]
+        vx, vy = self._v[hits, 0], self._v[hits, 1]
+        a = _cross(vx, vy, move[0], move[1])
+        b = _cross(vx, vy, from_p2[:, 0], from_p2[:, 1])
         with np.errstate(divide="ignore", invalid="ignore"):
             points = old + (b / a)[:, None] * move
         dist = np.hypot(points[:, 0] - old[0], points[:, 1] - old[1])

@@ -170,9 +170,9 @@ class MujocoMazeEnv(gym.Env):
                 f"action of shape {a.shape} for {self.agent.name}; choose one of: "
                 f"shape {self.action_space.shape}"
             )
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError(f"action {a.tolist()} is not finite; choose one of: finite numbers")
-        return np.clip(a, self._low, self._high)
+        return np.minimum(np.maximum(a, self._low), self._high)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One upstream env step (see the module docstring)."""
@@ -198,8 +198,9 @@ class MujocoMazeEnv(gym.Env):
             inner = forward - ctrl
             info.update(reward_forward=forward, reward_ctrl=-ctrl)
         obs = self._obs()
-        reached = self.task.reached(obs, self.scale)
-        reward = self.task.inner_reward_scaling * inner + self.task.outer_reward(obs, self.scale)
+        reached = self.task.reached(obs, self.goals)
+        outer = self.task.outer_reward(obs, self.scale, self.goals, reached)
+        reward = self.task.inner_reward_scaling * inner + outer
         terminated = any(reached)
         info["position"] = d.qpos[:2].copy()
         info["is_success"] = any(

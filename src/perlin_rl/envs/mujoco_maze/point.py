@@ -8,6 +8,8 @@ physics step, in which the remaining velocity (reset noise, wall contacts) moves
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from perlin_rl.envs.mujoco_maze.agents import POINT_VELOCITY_LIMIT
@@ -15,10 +17,10 @@ from perlin_rl.envs.mujoco_maze.agents import POINT_VELOCITY_LIMIT
 
 def wrap_heading(heading: float) -> float:
     """Add or subtract one turn if the heading left [-pi, pi] (upstream wraps only once)."""
-    if heading < -np.pi:
-        return heading + 2.0 * np.pi
-    if heading > np.pi:
-        return heading - 2.0 * np.pi
+    if heading < -math.pi:
+        return heading + 2.0 * math.pi
+    if heading > math.pi:
+        return heading - 2.0 * math.pi
     return heading
 
 
@@ -33,8 +35,8 @@ def point_kinematics(
     :param action: ``(forward, turn)``, already clipped to the action box.
     """
     qpos = qpos.copy()
-    heading = wrap_heading(qpos[2] + action[1])
+    heading = wrap_heading(float(qpos[2] + action[1]))
     qpos[2] = heading
-    qpos[0] += np.cos(heading) * action[0]
-    qpos[1] += np.sin(heading) * action[0]
-    return qpos, np.clip(qvel, -POINT_VELOCITY_LIMIT, POINT_VELOCITY_LIMIT)
+    qpos[0] += math.cos(heading) * action[0]
+    qpos[1] += math.sin(heading) * action[0]
+    return qpos, np.minimum(np.maximum(qvel, -POINT_VELOCITY_LIMIT), POINT_VELOCITY_LIMIT)

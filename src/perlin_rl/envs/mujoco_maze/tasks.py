@@ -7,6 +7,7 @@ reproduce what upstream's classes *do*, which is not always what their names say
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -87,30 +88,38 @@ class TaskSpec:
         """Return the part of an observation the goals are measured on (agent or ball)."""
         return obs[3:6] if self.track_ball else obs
 
-    def reached(self, obs: np.ndarray, scale: float) -> list[bool]:
-        """Whether each goal is reached in an observation."""
-        pos = self.tracked(obs)
-        return [
-            bool(np.linalg.norm(pos[: p.shape[0]] - p) <= g.threshold)
-            for g, p in zip(self.goals, self.goal_positions(scale), strict=True)
-        ]
+    def reached(self, obs: np.ndarray, goals: list[np.ndarray]) -> list[bool]:
+        """Whether each goal is reached in an observation.
 
-    def outer_reward(self, obs: np.ndarray, scale: float) -> float:
-        """Return the task's reward for an observation, as upstream's ``reward``."""
+        :param obs: the observation.
+        :param goals: :meth:`goal_positions` (precomputed by the env).
+        """
+        pos = self.tracked(obs)
+        hits = []
+        for g, p in zip(self.goals, goals, strict=True):
+            d = pos[: p.shape[0]] - p
+            hits.append(math.sqrt(d @ d) <= g.threshold)  # = np.linalg.norm, faster
+        return hits
+
+    def outer_reward(
+        self, obs: np.ndarray, scale: float, goals: list[np.ndarray], reached: list[bool]
+    ) -> float:
+        """Return the task's reward for an observation, as upstream's ``reward``.
+
+        :param obs: the observation.
+        :param scale: the cell size.
+        :param goals: :meth:`goal_positions`.
+        :param reached: :meth:`reached` of the observation.
+        """
         if self.reward == "zero":
             return 0.0
         if self.reward == "dense":
-            goal = self.goal_positions(scale)[0]
             pos = self.tracked(obs)
-            return float(-np.sum(np.square(pos[: goal.shape[0]] - goal)) ** 0.5 / scale)
-        for goal, hit in zip(self.goals, self.reached(obs, scale), strict=True):
+            return float(-np.sum(np.square(pos[: goals[0].shape[0]] - goals[0])) ** 0.5 / scale)
+        for goal, hit in zip(self.goals, reached, strict=True):
             if hit:
                 return goal.reward_scale
         return self.penalty
-
-    def terminated(self, obs: np.ndarray, scale: float) -> bool:
-        """Whether any goal is reached, as upstream's ``termination``."""
-        return any(self.reached(obs, scale))
 
 
 def _sub(*pos: tuple[float, float]) -> tuple[Goal, ...]:
