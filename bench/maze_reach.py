@@ -28,21 +28,20 @@ NOISES = (
 ENVS = ("PerlinRL/MazeStatic-v1", "PerlinRL/MazeRandomGoal-v1")
 
 
-def reach_rate(env_id: str, kind: str, params: dict, episodes: int) -> tuple[int, float]:
+def reach_count(env_id: str, kind: str, params: dict, episodes: int) -> int:
+    """Return how many of `episodes` open-loop episodes reach the goal."""
     env = gym.make(env_id)
     low, high = env.action_space.low, env.action_space.high
-    hits, steps = 0, []
+    hits = 0
     for episode in range(episodes):
         noise = make_noise(kind, (1, 2), seed=episode, **params)
         env.reset(seed=episode)
-        for t in range(1000):
+        terminated = truncated = False
+        while not (terminated or truncated):
             action = np.clip(noise.sample()[0], low, high)
             _, _, terminated, truncated, info = env.step(action)
-            if terminated or truncated:
-                break
         hits += bool(info["is_success"])
-        steps.append(t + 1)
-    return hits, float(np.mean(steps))
+    return hits
 
 
 def main() -> None:
@@ -55,7 +54,7 @@ def main() -> None:
         cells = []
         for env_id in ENVS:
             start = time.perf_counter()
-            hits, _ = reach_rate(env_id, kind, params, args.episodes)
+            hits = reach_count(env_id, kind, params, args.episodes)
             p = hits / args.episodes
             se = (p * (1 - p) / args.episodes) ** 0.5
             cells.append(f"{hits}/{args.episodes} ({100 * p:.1f} % +- {100 * se:.1f})")

@@ -22,7 +22,7 @@ def test_every_id_builds_resets_and_steps(env_id):
     obs, info = env.reset(seed=0)
     assert obs.shape == env.observation_space.shape and not info["is_success"]
     for _ in range(3):
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        obs, reward, _, truncated, info = env.step(env.action_space.sample())
     assert obs.shape == env.observation_space.shape and np.isfinite(reward)
     assert isinstance(info["is_success"], bool) and not truncated
 
@@ -107,7 +107,7 @@ def test_dist_reward_ids_are_sparse_as_upstream_and_dense_is_real():
     assert rd == pytest.approx(-np.hypot(4.0, 8.0) / 4.0, rel=1e-3)
     for env in (v0, dense):
         _at(env, (0.0, 7.6))
-        _, reward, terminated, _, info = env.step(np.zeros(2))
+        _, _, terminated, _, info = env.step(np.zeros(2))
         assert terminated and info["is_success"]
     assert v0.step(np.zeros(2))[1] == 1.0
 

@@ -41,7 +41,8 @@ def _run_both(ours: MujocoMazeEnv, theirs: object, actions: np.ndarray) -> int:
 
 
 @pytest.mark.parametrize(
-    ("k", "task", "version"), [(k, t, v) for k, (t, v) in enumerate(POINT_IDS)],
+    ("k", "task", "version"),
+    [(k, t, v) for k, (t, v) in enumerate(POINT_IDS)],
     ids=[f"{t}-v{v}" for t, v in POINT_IDS],
 )
 def test_point_matches_upstream_on_every_task(k: int, task: str, version: int) -> None:
@@ -55,7 +56,9 @@ def test_point_matches_upstream_on_every_task(k: int, task: str, version: int) -
     np.testing.assert_allclose(ours.observation_space.low, theirs.observation_space.low, 1e-6)
 
 
-GOAL_IDS = [(t, v) for t, v in POINT_IDS if t not in ("Billiard", "Fall") and (t, v) != ("Corridor", 2)]
+GOAL_IDS = [
+    (t, v) for t, v in POINT_IDS if t not in ("Billiard", "Fall") and (t, v) != ("Corridor", 2)
+]
 
 
 @pytest.mark.parametrize(("task", "version"), GOAL_IDS, ids=[f"{t}-v{v}" for t, v in GOAL_IDS])

@@ -6,7 +6,13 @@ from perlin_rl.envs.suites import Suite
 
 def test_every_suite_is_there_with_its_ids():
     assert set(SUITES) == {
-        "mountaincar", "mazes", "mujocomaze", "d4rlmaze", "dmc", "pybullet", "metaworld"
+        "mountaincar",
+        "mazes",
+        "mujocomaze",
+        "d4rlmaze",
+        "dmc",
+        "pybullet",
+        "metaworld",
     }
     for name, ids in SUITES.items():
         assert ids and all(i.startswith(f"{name}/") for i in ids)

@@ -150,7 +150,7 @@ def upstream_ids(agent: str) -> list[tuple[str, int]]:
     registry = UPSTREAM.maze_task.TaskRegistry
     return [
         (task, v)
-        for task in registry.keys()
+        for task in registry.REGISTRY
         for v, cls in enumerate(registry.tasks(task))
         if getattr(cls.MAZE_SIZE_SCALING, _SCALE_FIELD[agent]) is not None
     ]

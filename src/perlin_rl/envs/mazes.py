@@ -17,6 +17,7 @@ from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL, check_corner
 
 __all__ = ["CORNERS", "LAYOUT", "START_CELL", "CornerMazeEnv", "maze_map"]
 
+
 def maze_map(goals: tuple[str, ...]) -> list[list[int | str]]:
     """PointMaze's ``maze_map`` of :data:`LAYOUT` with goals at the named corners only.
 

@@ -88,7 +88,9 @@ def point_xml() -> ET.Element:
     # solimp as upstream (stiffer than rllab's) so the sphere does not sink into the walls.
     solid = {"rgba": "0.8 0.4 0.1 1", "solimp": "0.9 0.99 0.001"}
     _sub(torso, "geom", name="pointbody", type_="sphere", size="0.5", pos="0 0 0.5", **solid)
-    _sub(torso, "geom", name="pointarrow", type_="box", size="0.5 0.1 0.1", pos="0.6 0 0.5", **solid)
+    _sub(
+        torso, "geom", name="pointarrow", type_="box", size="0.5 0.1 0.1", pos="0.6 0 0.5", **solid
+    )
     _sub(torso, "joint", name="ballx", type_="slide", axis="1 0 0", pos="0 0 0")
     _sub(torso, "joint", name="bally", type_="slide", axis="0 1 0", pos="0 0 0")
     _sub(torso, "joint", name="rot", type_="hinge", axis="0 0 1", pos="0 0 0", limited="false")

@@ -17,7 +17,7 @@ _MIN_MOVE = 1e-8  # a move shorter than this never collides
 
 
 def _cross(ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray) -> np.ndarray:
-    """The z of the 2-d cross product, ``Im(conj(a) * b)`` of upstream's complex numbers."""
+    """Return the z of the 2-d cross product, ``Im(conj(a) * b)`` of upstream's complex numbers."""
     return ax * by - ay * bx
 
 

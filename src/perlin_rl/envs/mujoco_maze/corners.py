@@ -22,7 +22,7 @@ _CELL = {"#": "B", ".": ".", "S": "R", "G": "."}
 
 
 def corner_task(corner: str) -> TaskSpec:
-    """The :data:`LAYOUT` maze with its goal at one corner, as a MujocoMaze task.
+    """Return the :data:`LAYOUT` maze with its goal at one corner, as a MujocoMaze task.
 
     The layout's rows are flipped so that its top row is north (+y) in the world.
 

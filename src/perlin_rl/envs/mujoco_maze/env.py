@@ -7,7 +7,7 @@ collision, then the task's reward and termination on the new observation.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
@@ -59,7 +59,7 @@ class MujocoMazeEnv(gym.Env):
     :param render_mode: None or ``"rgb_array"`` (a top-down picture, :mod:`.render`).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(
         self,

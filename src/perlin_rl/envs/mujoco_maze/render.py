@@ -50,7 +50,9 @@ class TopDownPainter:
         top = self.height - (i + 1) * self.ppc
         return slice(top, top + self.ppc)
 
-    def _disc(self, img: np.ndarray, xy: Sequence[float], radius: float, rgb: Sequence[int]) -> None:
+    def _disc(
+        self, img: np.ndarray, xy: Sequence[float], radius: float, rgb: Sequence[int]
+    ) -> None:
         mask = (self._px - xy[0]) ** 2 + (self._py - xy[1]) ** 2 <= radius**2
         img[mask] = rgb
 

@@ -115,7 +115,7 @@ class TaskSpec:
             return 0.0
         if self.reward == "dense":
             pos = self.tracked(obs)
-            return float(-np.sum(np.square(pos[: goals[0].shape[0]] - goals[0])) ** 0.5 / scale)
+            return float(-(np.sum(np.square(pos[: goals[0].shape[0]] - goals[0])) ** 0.5) / scale)
         for goal, hit in zip(self.goals, reached, strict=True):
             if hit:
                 return goal.reward_scale
@@ -200,8 +200,11 @@ _BILLIARD_GOAL = TaskSpec(
 
 
 def _dist_quirk(goal_task: TaskSpec) -> TaskSpec:
-    """Upstream's ``DistReward<Task>(GoalReward<Task>, DistRewardMixIn)``: the goal class comes
-    first in the method order, so its sparse reward wins; the id behaves as the goal task."""
+    """Return upstream's ``DistReward<Task>``, which behaves as its goal task.
+
+    ``DistReward<Task>(GoalReward<Task>, DistRewardMixIn)`` puts the goal class first in the
+    method order, so its sparse reward wins over the mix-in's distance reward.
+    """
     return replace(goal_task, name=goal_task.name.replace("GoalReward", "DistReward"))
 
 
@@ -282,7 +285,9 @@ def dense_variant(task: str) -> TaskSpec:
     :param task: one of :data:`DENSE_TASKS`.
     """
     if task not in DENSE_TASKS:
-        raise ValueError(f"no dense variant of task '{task}'; choose one of: {', '.join(DENSE_TASKS)}")
+        raise ValueError(
+            f"no dense variant of task '{task}'; choose one of: {', '.join(DENSE_TASKS)}"
+        )
     goal_task = TASKS[task][1]
     return replace(goal_task, name=f"DenseReward{task}", reward="dense")
 
