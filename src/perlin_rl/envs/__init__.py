@@ -1,8 +1,9 @@
 """The paper's environments and benchmark suites, by name, with their PPO presets.
 
-Importing registers ``PerlinRL/ExplorationBox-v0``, ``PerlinRL/MazeStatic-v0`` and
-``PerlinRL/MazeRandomGoal-v0`` with gymnasium. Env ids are ``"<suite>/<task>"``, e.g.
-``"dmc/cartpole-swingup_sparse"``; ``make_env`` also takes any gymnasium id. See docs/envs.md.
+Importing registers ``PerlinRL/ExplorationBox-v0``, ``PerlinRL/MazeStatic-v{0,1}``,
+``PerlinRL/MazeRandomGoal-v{0,1}`` and the MujocoMaze port's ``MujocoMaze/*`` with gymnasium.
+Env ids are ``"<suite>/<task>"``, e.g. ``"dmc/cartpole-swingup_sparse"``; ``make_env`` also
+takes any gymnasium id. See docs/envs.md.
 """
 
 from perlin_rl.envs.factory import make_env, make_single_env
