@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from perlin_rl.envs.mujoco_maze.corners import CornerMazeV1
 from perlin_rl.envs.mujoco_maze.env import MujocoMazeEnv
 from perlin_rl.envs.mujoco_maze.structure import parse, xy_limits
 from perlin_rl.envs.mujoco_maze.tasks import TASKS
+from perlin_rl.experiments.config import build_sweep_config
 
 
 @pytest.mark.parametrize("env_id", list(MUJOCO_MAZE_IDS))
@@ -180,3 +183,10 @@ def test_corner_maze_v1_goal_reached():
     _at(env, (23.7, 24.0))
     _, reward, terminated, _, info = env.step(np.zeros(2))
     assert terminated and info["is_success"] and reward == 1.0
+
+
+@pytest.mark.parametrize("name", ["maze_v1_static", "maze_v1_random_goal", "mujocomaze_point"])
+def test_sweep_configs_on_the_port_validate(name):
+    config = build_sweep_config(Path(__file__).parents[2] / "experiments" / f"{name}.yaml")
+    assert config.timesteps == 1_000_000 and len(config.noises) >= 5
+    assert all(env.startswith(("mazes/", "mujocomaze/")) for env in config.envs)
