@@ -76,7 +76,7 @@ class CornerMazeV1(MujocoMazeEnv):
 
     def _obs(self) -> np.ndarray:
         obs = super()._obs()
-        if getattr(self, "observe_goal", False):
+        if self.observe_goal:
             return np.concatenate([obs, self.goals[0][:2]])
         return obs
 
