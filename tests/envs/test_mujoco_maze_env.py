@@ -15,11 +15,12 @@ from perlin_rl.envs.mujoco_maze.corners import CornerMazeV1
 from perlin_rl.envs.mujoco_maze.env import MujocoMazeEnv
 from perlin_rl.envs.mujoco_maze.structure import parse, xy_limits
 from perlin_rl.envs.mujoco_maze.tasks import TASKS
-from perlin_rl.experiments.config import build_sweep_config
+from perlin_rl.experiments.config_parsing import build_sweep_config
 
 
 @pytest.mark.parametrize("env_id", list(MUJOCO_MAZE_IDS))
-def test_every_id_builds_resets_and_steps(env_id):
+def test_every_id_builds_resets_and_steps(env_id, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs SwimmerPush's instability to ./MUJOCO_LOG.TXT
     env = gym.make(env_id)
     assert env.spec.max_episode_steps == 1000
     obs, info = env.reset(seed=0)
