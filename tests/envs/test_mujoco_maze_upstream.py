@@ -76,10 +76,13 @@ def test_point_reaches_goal_as_upstream(task: str, version: int) -> None:
         assert steps == 1
 
 
-@pytest.mark.parametrize("version", [0, 1])
-def test_ant_umaze_matches_upstream(version: int) -> None:
-    ours = MujocoMazeEnv("Ant", "UMaze", version)
-    theirs = upstream_maze.upstream_env("Ant", "UMaze", version)
+@pytest.mark.parametrize(
+    ("task", "version"), [("UMaze", 0), ("UMaze", 1), ("Push", 1), ("Fall", 1), ("4Rooms", 2)]
+)
+def test_ant_matches_upstream(task: str, version: int) -> None:
+    """UMaze as the issue asks; Push and Fall add a movable block, a chasm and the elevation."""
+    ours = MujocoMazeEnv("Ant", task, version)
+    theirs = upstream_maze.upstream_env("Ant", task, version)
     ours.reset(seed=3)
     _run_both(ours, theirs, _actions(ours, 100, seed=7))
 
