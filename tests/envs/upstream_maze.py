@@ -6,8 +6,9 @@ building, step, collision, tasks) is its own code, run unchanged. The adapter em
 - mujoco-py's ``sim`` (``sim.data``, ``sim.model.nq``, ``sim.step`` = ``mj_step``) and
   ``model.body_name2id``, over a ``mujoco.MjModel`` compiled from upstream's generated XML,
   into which ``autolimits="false"`` is inserted (MuJoCo 2's reading of joint limits, without
-  which MuJoCo 3 rejects the object-ball joints) and the Swimmer's removed
-  ``collision="predefined"`` is replaced by ``<flag contact="disable"/>``;
+  which MuJoCo 3 rejects the object-ball joints), the Swimmer's removed
+  ``collision="predefined"`` is replaced by ``<flag contact="disable"/>`` and the typo of its
+  light's ``pos="0 0s 1.3"`` (MuJoCo 3 refuses it; lights do not act on the physics) is fixed;
 - gym's old ``MujocoEnv`` helpers the agents call: ``set_state`` (set, then ``mj_forward``),
   ``do_simulation`` (``ctrl``, then ``frame_skip`` steps), ``dt``, ``get_body_com`` (``xpos``),
   ``init_qpos``/``init_qvel``, ``reset`` and the observation space.

@@ -176,6 +176,7 @@ def swimmer_xml() -> ET.Element:
     Upstream's ``<option collision="predefined">`` (MuJoCo <= 2.1: collide only explicit
     ``<pair>``s, of which there are none) no longer exists; ``<flag contact="disable"/>`` is
     the same physics: the swimmer touches neither floor nor walls, exactly as upstream's did.
+    (Upstream's light position ``"0 0s 1.3"``, a typo MuJoCo 3 also refuses, is ours to write.)
     """
     root = _skeleton(
         {"density": "4000", "integrator": "RK4", "timestep": "0.01", "viscosity": "0.1"},
