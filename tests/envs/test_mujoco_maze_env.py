@@ -75,6 +75,7 @@ def test_out_of_box_actions_are_clipped():
         ({"agent": "Reacher"}, r"unknown maze agent 'Reacher'; choose one of: Point, Ant, Swimmer"),
         ({"task": "Maze9"}, r"unknown maze task 'Maze9'; choose one of: SimpleRoom.*Billiard"),
         ({"task": "UMaze", "version": 2}, r"unknown reward version 2 of 'UMaze'; choose one of: 0"),
+        ({"task": "UMaze", "version": "1"}, r"unknown reward version '1' of 'UMaze'"),
         ({"agent": "Ant", "task": "Billiard", "version": 1}, r"no Ant in task .*: Point"),
         ({"render_mode": "human"}, r"unknown render_mode 'human'; choose one of: rgb_array"),
         ({"task": "Billiard", "dense": True}, r"no dense variant of task 'Billiard'"),

@@ -302,7 +302,9 @@ def task_spec(task: str, version: int) -> TaskSpec:
     if task not in TASKS:
         raise ValueError(f"unknown maze task '{task}'; choose one of: {', '.join(TASKS)}")
     variants = TASKS[task]
-    if not 0 <= version < len(variants):
+    if not isinstance(version, int) or not 0 <= version < len(variants):
         allowed = ", ".join(f"{v} ({s.name})" for v, s in enumerate(variants))
-        raise ValueError(f"unknown reward version {version} of '{task}'; choose one of: {allowed}")
+        raise ValueError(
+            f"unknown reward version {version!r} of '{task}'; choose one of: {allowed}"
+        )
     return variants[version]
