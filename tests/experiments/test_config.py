@@ -138,11 +138,12 @@ def test_a_bad_yaml_file_is_one_line_error(tmp_path):
 
 
 def test_unknown_env_errors_are_short_and_list_the_suites():
+    from perlin_rl.envs import SUITES
+
     with pytest.raises(ValueError) as caught:
         validate(SweepConfig, {**GRID, "envs": ["Nope-v0"]})
-    assert len(str(caught.value)) < 300 and str(caught.value).endswith(
-        "mujocomaze, dmc, pybullet, metaworld"
-    )
+    message = str(caught.value)
+    assert len(message) < 300 and message.endswith(f"choose one of the suites: {', '.join(SUITES)}")
 
 
 def test_module_env_ids_are_accepted_like_make_env_does():
