@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 import stable_baselines3
 import torch as th
 from stable_baselines3 import PPO
@@ -105,6 +106,31 @@ def timed_run(
     return Run(steps, wall, cpu, collect)
 
 
+def forward_costs(
+    builds: dict[str, Callable[[VecNormalize, int], BaseAlgorithm]], env_id: str, blocks: int
+) -> dict[str, float]:
+    """Return each variant's fastest time of one collection ``policy(obs)`` call, in us.
+
+    As in ``collect_rollouts``: no gradients, the 4 envs' observations, and a new
+    ``_last_episode_starts`` array before each call (no episode ends). Blocks of 500 calls are
+    interleaved across the variants; the fastest block is the least disturbed.
+    """
+    models = {name: build(venv(env_id, 0), 0) for name, build in builds.items()}
+    best = dict.fromkeys(models, float("inf"))
+    for _ in range(blocks):
+        for name, model in models.items():
+            obs = th.as_tensor(model.env.reset())
+            start = time.process_time()
+            with th.no_grad():
+                for _ in range(500):
+                    model._last_episode_starts = np.zeros(N_ENVS, dtype=bool)
+                    model.policy(obs)
+            best[name] = min(best[name], (time.process_time() - start) / 500 * 1e6)
+    for model in models.values():
+        model.get_env().close()
+    return best
+
+
 def machine() -> str:
     """Return one line naming the CPU, the cores and the library versions."""
     cpu = platform.processor() or platform.machine()
@@ -148,6 +174,7 @@ def main() -> None:
             for name in names[shift:] + names[:shift]:
                 run = timed_run(builds[name], env_id, seed=repeat, rollouts=args.rollouts)
                 runs.setdefault((env_id, name), []).append(run)
+    costs = {env_id: forward_costs(builds, env_id, blocks=3 * args.repeats) for env_id in ENVS}
     load_after = os.getloadavg()
     print(f"Machine: {machine()}")
     print(f"Load average (1, 5, 15 min) before: {load_before}, after: {load_after}")
@@ -180,6 +207,13 @@ def main() -> None:
                 ratios = [m[column] / r[column] for m, r in zip(mine, reference, strict=True)]
                 cells += [f"{best:.0f}", f"{statistics.median(ratios):.3f}"]
             print("| " + " | ".join(cells) + " |")
+    print("\nOne collection `policy(obs)` call (4 envs, no gradients), fastest block, in us:\n")
+    print("| env | " + " | ".join(builds) + " |")
+    print("| --- |" + " ---: |" * len(builds))
+    for env_id, cost in costs.items():
+        reference = cost[REFERENCE]
+        cells = [f"{us:.1f} ({us - reference:+.1f})" for us in cost.values()]
+        print(f"| {env_id} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

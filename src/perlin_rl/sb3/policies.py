@@ -222,8 +222,6 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
     every state). Parameters: those of ``NoisyPolicyMixin``.
     """
 
-    _started: np.ndarray | None = None
-
     def _use_noise_streams(self, streams: NoiseStreams) -> None:
         self.action_dist = NoisyDiagGaussianDistribution(streams.action_dim, streams)
 
@@ -239,13 +237,8 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
         array each step: each one is applied once, before the step's noise is drawn.
         """
         algorithm = self._builder()
-        starts = None if algorithm is None else algorithm._last_episode_starts
-        if starts is None or starts is self._started:
-            return
-        self._started = starts
-        self.noise_streams.bind(starts.shape[0])
-        if starts.any():
-            self.noise_streams.reset_training(np.flatnonzero(starts))
+        if algorithm is not None and algorithm._last_episode_starts is not None:
+            self.noise_streams.restart_started(algorithm._last_episode_starts)
 
     def _build(self, lr_schedule: Schedule) -> None:
         super()._build(lr_schedule)

@@ -47,6 +47,7 @@ class NoiseStreams:
         # The observation the training VecEnv returned last: a ``predict`` on it is SAC's own
         # collection call (set by ``NoiseResetVecEnv``).
         self.training_obs: Any = None
+        self._started: np.ndarray | None = None
         self._eval: dict[int, NoiseProcess] = {}
         self.training: NoiseProcess | None
         if isinstance(noise, NoiseProcess):
@@ -112,6 +113,21 @@ class NoiseStreams:
         """
         if self.training is not None:
             self.training.reset(indices)
+
+    def restart_started(self, starts: np.ndarray) -> None:
+        """Restart the training streams of the envs whose episode starts, once per ``starts``.
+
+        :param starts: shape ``(n_envs,)``, True for the envs that start an episode; the
+            on-policy algorithms keep a new such array each step (``_last_episode_starts``),
+            so the same array seen twice is applied once
+        """
+        if starts is self._started:
+            return
+        self._started = starts
+        if self.training is None or self.training.shape[0] != starts.shape[0]:
+            self.bind(starts.shape[0])
+        if starts.any():
+            self.training.reset(np.flatnonzero(starts))
 
     def reset_for_call(self, batch_size: int, indices: Iterable[int]) -> None:
         """Restart, in the process that serves calls of ``batch_size``, the rows named.
