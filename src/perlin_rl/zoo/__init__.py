@@ -21,9 +21,9 @@ N_TIMESTEPS = 1_000_000
 NOISY_POLICY = "perlin_rl.sb3.NoisyActorCriticPolicy"
 """The policy of every noise but gSDE, by the dotted name the Zoo imports."""
 
-# Suites with Dict observations (mazes, DMC) need them flat for the MLP policy, as make_env
-# flattens them; on a Box observation space the wrapper changes nothing.
 FLATTEN = "gymnasium.wrappers.FlattenObservation"
+"""The ``env_wrapper`` of every entry: Dict observations (mazes, DMC) flat for the MLP policy, as
+``make_env`` flattens them; on a Box observation space it changes nothing."""
 
 
 def zoo_entry(suite: str, noise: str = "perlin", n_timesteps: int = N_TIMESTEPS) -> dict[str, Any]:
