@@ -34,6 +34,7 @@ plugins:
             show_submodules: true  # a package page lists every module, new ones included
             members_order: source
             show_root_heading: true
+            heading_level: 1  # the package is the page's title
             show_source: false
             show_signature_annotations: true
             separate_signature: true

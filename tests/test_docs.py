@@ -120,13 +120,19 @@ def short_learn(learn: Callable[..., Any]) -> Callable[..., Any]:
     return wrapped
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
-def test_python_snippets_run(page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def snippets(page: Path) -> list[str]:
     # A block that only includes an example (`--8<--`) is run by tests/test_examples.py.
-    blocks = [b for b in FENCE.findall(page.read_text()) if not b.startswith("--8<--")]
-    if not blocks:
-        pytest.skip(f"{page.name} has no python snippet")
+    return [b for b in FENCE.findall(page.read_text()) if not b.startswith("--8<--")]
+
+
+def test_the_guides_have_snippets() -> None:
+    assert {"README.md", "sb3.md", "noise.md"} <= {p.name for p in PAGES if snippets(p)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", [p for p in PAGES if snippets(p)], ids=lambda p: p.name)
+def test_python_snippets_run(page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    blocks = snippets(page)
     monkeypatch.chdir(tmp_path)
     (tmp_path / "experiments").symlink_to(ROOT / "experiments")
     for cls in (OnPolicyAlgorithm, OffPolicyAlgorithm):
