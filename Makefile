@@ -6,11 +6,11 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test test-fast lint format bench docs clean
 
-$(STAMP): requirements.lock requirements-zoo.lock pyproject.toml
+$(STAMP): requirements.lock pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade "pip>=24"
 	$(PY) -m pip install --quiet -r requirements.lock
-	$(PY) -m pip install --quiet --no-deps -r requirements-zoo.lock
+	$(PY) -m pip install --quiet --no-deps $$(sed -n 's/^# no-deps: //p' requirements.lock)
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
@@ -34,6 +34,7 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/noise.py
 	$(PY) bench/training_overhead.py
+	$(PY) bench/envs.py
 
 docs: $(STAMP)
 	$(VENV)/bin/mkdocs build --strict

@@ -28,7 +28,8 @@ _RESERVED_PPO_ARGS = frozenset(
     | {"use_sde", "sde_sample_freq"}
 )
 _RESERVED_POLICY_ARGS = frozenset(
-    {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
+    {"self", "observation_space", "action_space", "lr_schedule", "use_sde", "kwargs"}
+    | {"noise", "noise_kwargs"}
 )
 
 
@@ -69,11 +70,14 @@ def ppo_arguments() -> tuple[str, ...]:
 def policy_arguments() -> tuple[str, ...]:
     """Return the policy arguments a config may set in `algo_kwargs.policy_kwargs`.
 
-    :return: the names of `ActorCriticPolicy.__init__` minus those the harness sets
+    :return: the names of `ActorCriticPolicy.__init__` and the noisy policy's own (`std`),
+        minus those the harness sets
     """
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    names = inspect.signature(ActorCriticPolicy).parameters
+    from perlin_rl.sb3.policies import noisy_policy_arguments
+
+    names = [*inspect.signature(ActorCriticPolicy).parameters, *noisy_policy_arguments()]
     return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
 
 
@@ -223,6 +227,13 @@ class RunConfig(RunSettings):
         check_env(env)
         return env
 
+    @model_validator(mode="after")
+    def _check_policy_for_noise(self) -> RunConfig:
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        check_policy_kwargs(self.noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
+        return self
+
     @property
     def suite(self) -> str:
         """The suite the env belongs to."""
@@ -322,6 +333,10 @@ class SweepConfig(RunSettings):
         names = [noise.name for noise in self.noises]
         if len(set(names)) != len(names):
             raise ValueError(f"noise names must be distinct, got {names}")
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        for noise in self.noises:
+            check_policy_kwargs(noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
         return self
 
     def all_envs(self) -> list[str]:
