@@ -64,7 +64,9 @@ def line_values(
     Along a line the two lattice rows of a column combine into one linear function
     p_j (x - j) + q_j, so gradients are hashed once per lattice column and not per step. For
     the paper's field the result equals `perlin(line_points(...), seed)` up to float32
-    rounding; the package's field has the same form with its own fade and gradients.
+    rounding; the package's field has the same form with its own fade and gradients. The work
+    per step does not grow with k_speed: when steps skip columns (k_speed above 2), only the
+    two columns of each step's cell are hashed, not every column the block spans.
 
     :param seeds: uint64 array (m,), the Perlin seed of each env
     :param start: int64 array (m,), the first time step of each env
@@ -85,22 +87,35 @@ def line_values(
     first = column[0]
     n_cols = int((column[-1] - first).max()) + 2
 
-    columns = first[:, None] + np.arange(n_cols)
-    rows = ROW_STRIDE * np.arange(n_dims)
-    grad_lo = gradients_2d(lattice_keys_2d(seeds, columns, rows, field), field)
-    grad_hi = gradients_2d(lattice_keys_2d(seeds, columns, rows + 1, field), field)
-    sy = np.float32(fade(y_frac))
-    fy = np.float32(y_frac)
-    # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
-    slope = (1 - sy) * grad_lo[..., 0] + sy * grad_hi[..., 0]
-    intercept = ((1 - sy) * fy) * grad_lo[..., 1] + (sy * (fy - 1)) * grad_hi[..., 1]
-    pairs = np.stack([slope, intercept], axis=2)
-    cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
-
-    # One flat row index per (step, env): np.take copies contiguous rows, faster than 2-D
-    # fancy indexing.
-    row = column - first[None, :] + (np.arange(m) * (n_cols - 1))[None, :]
-    gathered = np.take(cells.reshape(m * (n_cols - 1), 4, n_dims), row, axis=0)
+    if n_cols <= 2 * n_steps:
+        # Steps fill the columns they span: hash each column once and gather cells.
+        pairs = _column_lines(seeds, first[:, None] + np.arange(n_cols), y_frac, n_dims, field)
+        # cells[e, j] = (p_j, q_j, p_{j+1}, q_{j+1}) for the cell [j, j + 1] of env e.
+        cells = np.concatenate([pairs[:, :-1], pairs[:, 1:]], axis=2)
+        # One flat row index per (step, env): np.take copies contiguous rows, faster than 2-D
+        # fancy indexing.
+        row = column - first[None, :] + (np.arange(m) * (n_cols - 1))[None, :]
+        gathered = np.take(cells.reshape(m * (n_cols - 1), 4, n_dims), row, axis=0)
+    else:
+        # Steps skip columns: hash only both ends of each step's cell (env-major, as hashed).
+        lower = _column_lines(seeds, column.T, y_frac, n_dims, field)
+        upper = _column_lines(seeds, column.T + 1, y_frac, n_dims, field)
+        gathered = np.concatenate([lower, upper], axis=2).transpose(1, 0, 2, 3)
     w = fade(fx)
     coef = np.stack([(1 - w) * fx, 1 - w, w * (fx - 1), w], axis=-1)
     return np.einsum("smk,smkd->smd", coef, gathered)
+
+
+def _column_lines(
+    seeds: np.ndarray, columns: np.ndarray, y_frac: float, n_dims: int, field: str
+) -> np.ndarray:
+    # (p_j, q_j) of each env's columns j (m, k) on every line: float32 (m, k, 2, n_dims). The
+    # lines' noise in the cell [j, j + 1] is p_j (x - j) + q_j blended with column j + 1's.
+    rows = ROW_STRIDE * np.arange(n_dims)
+    grad_lo = gradients_2d(lattice_keys_2d(seeds, columns, rows, field), field)
+    grad_hi = gradients_2d(lattice_keys_2d(seeds, columns, rows + 1, field), field)
+    sy = np.float32(fade_of(field)(y_frac))
+    fy = np.float32(y_frac)
+    slope = (1 - sy) * grad_lo[..., 0] + sy * grad_hi[..., 0]
+    intercept = ((1 - sy) * fy) * grad_lo[..., 1] + (sy * (fy - 1)) * grad_hi[..., 1]
+    return np.stack([slope, intercept], axis=2)
