@@ -11,6 +11,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from perlin_rl import __version__
+from perlin_rl.extras import MissingExtraError
+
 if TYPE_CHECKING:
     from perlin_rl.experiments.sweep import SweepSummary
 
@@ -78,9 +81,6 @@ def _finish(summary: SweepSummary, out: str) -> int:
 
 
 def _run_train(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.config import RunConfig, merge, parse_assignments, validate
     from perlin_rl.experiments.sweep import train
 
@@ -127,9 +127,6 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
 def _run_sweep(args: argparse.Namespace) -> int:
     import sqlite3
 
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.config import build_sweep_config
     from perlin_rl.experiments.sweep import run_sweep
 
@@ -211,9 +208,6 @@ def _add_report(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.demo import run_demo
 
     try:
@@ -247,6 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="perlin-rl",
         description="Perlin noise for exploration in reinforcement learning.",
     )
+    parser.add_argument("--version", action="version", version=f"perlin-rl {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_noise_demo(subparsers)
     _add_fit_normalizer(subparsers)
@@ -261,12 +256,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the `perlin-rl` command line.
 
     :param argv: the arguments without the program name (None = `sys.argv[1:]`)
-    :return: the exit status: 0 on success, 2 on bad input (reported on one stderr line)
+    :return: the exit status: 0 on success, 2 on bad input or a missing extra (reported on one
+        stderr line)
     """
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except ValueError as error:
+    except (ValueError, MissingExtraError) as error:
         print(f"perlin-rl {args.command}: error: {error}", file=sys.stderr)
         return 2
 

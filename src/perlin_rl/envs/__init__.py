@@ -3,21 +3,27 @@
 Importing registers ``PerlinRL/ExplorationBox-v0``, ``PerlinRL/MazeStatic-v0`` and
 ``PerlinRL/MazeRandomGoal-v0`` with gymnasium. Env ids are ``"<suite>/<task>"``, e.g.
 ``"dmc/cartpole-swingup_sparse"``; ``make_env`` also takes any gymnasium id. See docs/envs.md.
+It needs the `sb3` extra; the suites but MountainCar need `pip install "perlin-rl[envs]"`.
 """
 
-from perlin_rl.envs.factory import make_env, make_single_env
-from perlin_rl.envs.presets import (
-    PAPER_NOISES,
-    TABLES,
-    MetaWorldClipSchedule,
-    PresetTable,
-    noise_kwargs,
-    normalization,
-    preset,
-    table,
-)
-from perlin_rl.envs.registration import REGISTERED_IDS, register_envs
-from perlin_rl.envs.suites import SUITE_SPECS, SUITES, Suite, actions_are, get_suite, suite_of
+from perlin_rl.extras import extra_needed
+from perlin_rl.silencers import import_gym_quietly
+
+import_gym_quietly()
+with extra_needed("perlin_rl.envs", "sb3"):
+    from perlin_rl.envs.factory import make_env, make_single_env
+    from perlin_rl.envs.presets import (
+        PAPER_NOISES,
+        TABLES,
+        MetaWorldClipSchedule,
+        PresetTable,
+        noise_kwargs,
+        normalization,
+        preset,
+        table,
+    )
+    from perlin_rl.envs.registration import REGISTERED_IDS, register_envs
+    from perlin_rl.envs.suites import SUITE_SPECS, SUITES, Suite, actions_are, get_suite, suite_of
 
 register_envs()
 

@@ -15,6 +15,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 from perlin_rl.envs.presets import normalization
 from perlin_rl.envs.suites import SUITES, Suite, resolve, suite_of
 from perlin_rl.envs.wrappers import SuccessInfo
+from perlin_rl.silencers import glfw_display_error_ignored, import_notices_dropped
 
 
 def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]) -> gym.Env:
@@ -39,9 +40,12 @@ def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]
 
         return make_metaworld_env(task, seed)
     if suite.name == "dmc":
-        import shimmy  # noqa: F401  registers dm_control/* with gymnasium
+        # Registers dm_control/* with gymnasium; dm_control tries a GLFW renderer as it loads.
+        with glfw_display_error_ignored():
+            import shimmy  # noqa: F401
     if suite.name == "mujocomaze":
-        import gymnasium_robotics
+        with import_notices_dropped():
+            import gymnasium_robotics
 
         gym.register_envs(gymnasium_robotics)
         return SuccessInfo(gym.make(suite.gym_id(task), **env_kwargs))

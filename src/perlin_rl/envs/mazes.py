@@ -9,8 +9,12 @@ from typing import Any
 
 import numpy as np
 from gymnasium.utils import EzPickle
-from gymnasium_robotics.envs.maze.maps import GOAL, RESET
-from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
+
+from perlin_rl.silencers import import_notices_dropped
+
+with import_notices_dropped():
+    from gymnasium_robotics.envs.maze.maps import GOAL, RESET
+    from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
 
 # "#" wall, "." free, "S" start, "G" goal cell; row 0 is the top (north) of the maze.
 LAYOUT = (

@@ -12,6 +12,8 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
+from perlin_rl.silencers import bullet_lines_dropped
+
 _SPECS: dict[str, Any] = {}
 
 
@@ -35,7 +37,9 @@ def bullet_specs() -> dict[str, Any]:
         return _SPECS
     try:
         import gym.envs.registration as registration
-        import pybullet  # noqa: F401
+
+        with bullet_lines_dropped():
+            import pybullet  # noqa: F401
 
         # pybullet_envs needs pkg_resources, which setuptools 81 and later no longer ship.
         _import("pkg_resources")
@@ -102,7 +106,8 @@ class BulletEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         if seed is not None:
             self._env.seed(seed)
-        obs = self._env.reset()
+        with bullet_lines_dropped():
+            obs = self._env.reset()
         return np.asarray(obs, dtype=np.float32), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize, stats
 
 from perlin_rl.noise.lines import line_fraction, line_values
 
@@ -148,6 +147,9 @@ def fit_poly(samples: np.ndarray, degree: int, n_moments: int) -> PolyNormalizer
     :param n_moments: the number k >= 2 of moments matched
     :return: the fitted normaliser
     """
+    # scipy's optimize costs more than half a second of imports; only fitting needs it.
+    from scipy import optimize
+
     _check_fit(degree, n_moments)
     target = normal_moments(n_moments)
     x = np.asarray(samples, dtype=np.float64)
@@ -171,6 +173,8 @@ def fit_quantile(samples: np.ndarray) -> QuantileNormalizer:
     :param samples: raw Perlin samples along a sampling line
     :return: the quantile normaliser
     """
+    from scipy import stats
+
     q = np.quantile(np.asarray(samples, dtype=np.float64), stats.norm.cdf(_QUANTILE_Z))
     x = (q - q[::-1]) / 2
     if np.any(np.diff(x) <= 0):

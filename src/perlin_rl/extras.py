@@ -1,0 +1,98 @@
+"""The optional parts of perlin-rl, the pip extra each one needs, and the error naming it.
+
+`pip install perlin-rl` brings only the noise and the metrics; a part whose extra is missing
+raises `MissingExtraError` with the `pip install "perlin-rl[...]"` line to run.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+EXTRA_MODULES: dict[str, tuple[str, ...]] = {
+    "sb3": ("stable_baselines3", "sb3_contrib", "torch", "gymnasium"),
+    "envs": (
+        "mujoco",
+        "gymnasium_robotics",
+        "dm_control",
+        "shimmy",
+        "metaworld",
+        "pybullet",
+        "pybullet_envs",
+        "gym",
+        "pkg_resources",
+    ),
+    "experiments": (
+        "rliable",
+        "pandas",
+        "arch",
+        "matplotlib",
+        "rich",
+        "tqdm",
+        "yaml",
+        "pydantic",
+        "tensorboard",
+    ),
+    "ray": ("ray",),
+}
+"""The top-level modules that each extra of pyproject.toml installs."""
+
+
+class MissingExtraError(ImportError):
+    """A part of perlin-rl was imported without the pip extra that installs its dependencies.
+
+    :param part: what was imported, e.g. ``"perlin_rl.sb3"``
+    :param extra: the extra that brings its dependencies, e.g. ``"sb3"``
+    :param missing: the top-level modules that could not be imported
+    """
+
+    def __init__(self, part: str, extra: str, missing: tuple[str, ...]) -> None:
+        self.part = part
+        self.extra = extra
+        self.missing = missing
+        super().__init__(
+            f"{part} needs {', '.join(missing)}, which are not installed: "
+            f'pip install "perlin-rl[{extra}]"',
+            name=missing[0],
+        )
+
+
+def missing_modules(extra: str) -> tuple[str, ...]:
+    """Return the modules of an extra that are not installed (found without importing them).
+
+    :param extra: a key of :data:`EXTRA_MODULES`
+    :return: the missing top-level modules, in the order of :data:`EXTRA_MODULES`
+    """
+    return tuple(m for m in EXTRA_MODULES[extra] if importlib.util.find_spec(m) is None)
+
+
+def require_extra(part: str, *extras: str) -> None:
+    """Raise :class:`MissingExtraError` for the first extra of `extras` with a missing module.
+
+    :param part: what needs the extras, named in the error
+    :param extras: keys of :data:`EXTRA_MODULES`
+    :raises MissingExtraError: naming the missing modules and the extra to install
+    """
+    for extra in extras:
+        missing = missing_modules(extra)
+        if missing:
+            raise MissingExtraError(part, extra, missing)
+
+
+@contextmanager
+def extra_needed(part: str, extra: str) -> Iterator[None]:
+    """Turn a failed import of one of an extra's modules into a :class:`MissingExtraError`.
+
+    Any other import error passes unchanged, so a bug is not reported as a missing extra.
+
+    :param part: what is being imported, named in the error
+    :param extra: the key of :data:`EXTRA_MODULES` whose modules the imports need
+    """
+    try:
+        yield
+    except ModuleNotFoundError as error:
+        root = (error.name or "").partition(".")[0]
+        if root not in EXTRA_MODULES[extra]:
+            raise
+        raise MissingExtraError(part, extra, (root,)) from error
