@@ -36,7 +36,14 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     ),
     "ray": ("ray",),
 }
-"""The top-level modules that each extra of pyproject.toml installs."""
+"""The top-level modules that each extra of pyproject.toml installs itself."""
+
+EXTRA_INCLUDES: dict[str, tuple[str, ...]] = {
+    "envs": ("sb3",),
+    "experiments": ("sb3",),
+    "ray": ("experiments", "sb3"),
+}
+"""The extras that an extra installs too (``perlin-rl[sb3]`` among its requirements)."""
 
 
 class MissingExtraError(ImportError):
@@ -52,32 +59,40 @@ class MissingExtraError(ImportError):
         self.extra = extra
         self.missing = missing
         super().__init__(
-            f"{part} needs {', '.join(missing)}, which are not installed: "
-            f'pip install "perlin-rl[{extra}]"',
+            f'{part} needs {", ".join(missing)} (not installed): pip install "perlin-rl[{extra}]"',
             name=missing[0],
         )
 
 
-def missing_modules(extra: str) -> tuple[str, ...]:
-    """Return the modules of an extra that are not installed (found without importing them).
+def extra_modules(extra: str) -> tuple[str, ...]:
+    """Return the top-level modules that `pip install "perlin-rl[extra]"` brings.
 
     :param extra: a key of :data:`EXTRA_MODULES`
-    :return: the missing top-level modules, in the order of :data:`EXTRA_MODULES`
+    :return: its own modules, then those of the extras it includes
     """
-    return tuple(m for m in EXTRA_MODULES[extra] if importlib.util.find_spec(m) is None)
+    included = (EXTRA_MODULES[e] for e in EXTRA_INCLUDES.get(extra, ()))
+    return EXTRA_MODULES[extra] + tuple(m for modules in included for m in modules)
 
 
-def require_extra(part: str, *extras: str) -> None:
-    """Raise :class:`MissingExtraError` for the first extra of `extras` with a missing module.
+def missing_modules(extra: str) -> tuple[str, ...]:
+    """Return the modules an extra installs that are missing here (found without importing).
 
-    :param part: what needs the extras, named in the error
-    :param extras: keys of :data:`EXTRA_MODULES`
+    :param extra: a key of :data:`EXTRA_MODULES`
+    :return: the missing top-level modules of the extra and of those it includes
+    """
+    return tuple(m for m in extra_modules(extra) if importlib.util.find_spec(m) is None)
+
+
+def require_extra(part: str, extra: str) -> None:
+    """Raise :class:`MissingExtraError` if a module that `extra` installs is missing.
+
+    :param part: what needs the extra, named in the error
+    :param extra: a key of :data:`EXTRA_MODULES`
     :raises MissingExtraError: naming the missing modules and the extra to install
     """
-    for extra in extras:
-        missing = missing_modules(extra)
-        if missing:
-            raise MissingExtraError(part, extra, missing)
+    missing = missing_modules(extra)
+    if missing:
+        raise MissingExtraError(part, extra, missing)
 
 
 @contextmanager
@@ -93,6 +108,6 @@ def extra_needed(part: str, extra: str) -> Iterator[None]:
         yield
     except ModuleNotFoundError as error:
         root = (error.name or "").partition(".")[0]
-        if root not in EXTRA_MODULES[extra]:
+        if root not in extra_modules(extra):
             raise
         raise MissingExtraError(part, extra, (root,)) from error

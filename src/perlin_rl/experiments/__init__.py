@@ -8,5 +8,5 @@ from perlin_rl.extras import require_extra
 from perlin_rl.silencers import import_gym_quietly
 
 # Checked here, before any module of the harness imports them, for every part at once.
-require_extra("perlin_rl.experiments", "sb3", "experiments")
+require_extra("perlin_rl.experiments", "experiments")
 import_gym_quietly()

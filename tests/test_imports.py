@@ -1,0 +1,216 @@
+"""Imports are quiet and cheap: the core pulls in nothing heavy, nothing prints, extras are named.
+
+Each check runs in a fresh interpreter, as import side effects happen once per process.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import os
+import re
+import subprocess
+import sys
+import tomllib
+import warnings
+from pathlib import Path
+
+import pytest
+from packaging.requirements import Requirement
+from packaging.utils import canonicalize_name
+
+import perlin_rl
+from perlin_rl.cli import main
+from perlin_rl.extras import EXTRA_MODULES, MissingExtraError, extra_needed, require_extra
+from perlin_rl.silencers import (
+    _DroppingStream,
+    bullet_lines_dropped,
+    glfw_display_error_ignored,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+HEAVY = ("torch", "gymnasium", "stable_baselines3", "scipy.optimize", "scipy.stats", "rliable")
+
+
+def _python(code: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=cwd, timeout=300
+    )
+
+
+@pytest.mark.parametrize("module", ["perlin_rl.noise", "perlin_rl.metrics"])
+def test_core_imports_nothing_heavy_and_prints_nothing(module: str):
+    code = (
+        f"import json, sys, {module}\n"
+        f"print(json.dumps(sorted(m for m in {HEAVY!r} if m in sys.modules)))"
+    )
+    result = _python(code)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
+    assert json.loads(result.stdout) == []
+
+
+@pytest.mark.slow
+def test_no_module_of_the_package_prints_at_import():
+    code = (
+        "import importlib, pkgutil, perlin_rl\n"
+        "for m in pkgutil.walk_packages(perlin_rl.__path__, 'perlin_rl.'):\n"
+        "    importlib.import_module(m.name)\n"
+    )
+    result = _python(code)
+    assert result.returncode == 0, result.stderr
+    assert (result.stdout, result.stderr) == ("", "")
+
+
+BLOCK = "import sys\nsys.modules[{name!r}] = None\n"
+
+
+@pytest.mark.parametrize(
+    ("blocked", "statement", "extra"),
+    [
+        ("torch", "import perlin_rl.sb3", "sb3"),
+        ("stable_baselines3", "import perlin_rl.envs", "sb3"),
+        ("rliable", "from perlin_rl.metrics import iqm", "experiments"),
+        ("yaml", "import perlin_rl.experiments.config", "experiments"),
+    ],
+)
+def test_a_missing_extra_is_named_with_its_pip_install(blocked: str, statement: str, extra: str):
+    result = _python(BLOCK.format(name=blocked) + statement)
+    assert result.returncode == 1
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith("perlin_rl.extras.MissingExtraError: ")
+    assert blocked in last
+    assert last.endswith(f'pip install "perlin-rl[{extra}]"')
+
+
+def test_the_cli_names_a_missing_extra_in_one_line_with_exit_2(tmp_path: Path):
+    code = BLOCK.format(name="pydantic") + (
+        "from perlin_rl.cli import main\n"
+        "sys.exit(main(['train', '--env', 'Pendulum-v1', '--noise', 'perlin', '--out', 'run']))"
+    )
+    result = _python(code, cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr == (
+        "perlin-rl train: error: perlin_rl.experiments needs pydantic (not installed): "
+        'pip install "perlin-rl[experiments]"\n'
+    )
+    assert not (tmp_path / "run").exists()
+
+
+def test_extra_needed_passes_other_import_errors_unchanged():
+    with pytest.raises(ModuleNotFoundError) as caught, extra_needed("perlin_rl.sb3", "sb3"):
+        import no_such_module  # noqa: F401
+    assert not isinstance(caught.value, MissingExtraError)
+    match = r'^perlin_rl.sb3 needs torch \(not installed\): pip install "perlin-rl\[sb3\]"$'
+    with pytest.raises(MissingExtraError, match=match), extra_needed("perlin_rl.sb3", "sb3"):
+        raise ModuleNotFoundError("No module named 'torch.nn'", name="torch.nn")
+    require_extra("perlin_rl.experiments", "experiments")  # all installed here: no error
+
+
+def test_the_extras_of_the_errors_are_those_of_pyproject():
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    assert set(EXTRA_MODULES) <= set(extras)
+    assert set(EXTRA_MODULES) | {"all", "dev"} <= set(extras)
+
+
+def _pins() -> dict[str, str]:
+    lines = (ROOT / "requirements.lock").read_text().splitlines()
+    pairs = (line.split("==") for line in lines if line and not line.startswith("#"))
+    return {canonicalize_name(name): version for name, version in pairs}
+
+
+def test_the_lock_lies_in_every_range_of_pyproject():
+    project = PYPROJECT["project"]
+    pins = _pins()
+    requirements = list(project["dependencies"])
+    for reqs in project["optional-dependencies"].values():
+        requirements += reqs
+    for line in requirements:
+        req = Requirement(line)
+        name = canonicalize_name(req.name)
+        if name == "perlin-rl":
+            continue
+        assert name in pins, f"{req.name} is in pyproject.toml but not in requirements.lock"
+        assert req.specifier.contains(pins[name].split("+")[0]), f"{name}=={pins[name]} vs {req}"
+
+
+def test_the_version_comes_from_the_metadata(capsys: pytest.CaptureFixture[str]):
+    assert perlin_rl.__version__ == importlib.metadata.version("perlin-rl")
+    assert perlin_rl.__version__ == PYPROJECT["project"]["version"]
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out == f"perlin-rl {perlin_rl.__version__}\n"
+
+
+def test_the_dropping_stream_drops_the_notice_alone(capsys: pytest.CaptureFixture[str]):
+    stream = _DroppingStream(sys.stderr, frozenset({"Gym has been unmaintained"}))
+    print("Gym has been unmaintained", file=stream)
+    print("a real error", file=stream)
+    stream.write("\n")
+    assert capsys.readouterr().err == "a real error\n\n"
+
+
+def test_glfw_display_error_alone_is_ignored():
+    def warn(message: str) -> None:
+        warnings.warn_explicit(message, UserWarning, "glfw/__init__.py", 921, module="glfw")
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with glfw_display_error_ignored():
+            warn("(65550) b'X11: The DISPLAY environment variable is missing'")
+            warn("(65544) b'another glfw error'")
+    assert [str(w.message) for w in caught] == ["(65544) b'another glfw error'"]
+
+
+def test_bullet_lines_alone_are_dropped(capfd: pytest.CaptureFixture[str]):
+    with bullet_lines_dropped():
+        os.write(1, b"pybullet build time: Jan 29 2025 23:17:20\nkept\nargv[0]=\n")
+        os.write(2, b"argv[0]=\nkept too\n")
+    out, err = capfd.readouterr()
+    assert (out, err) == ("kept\n", "kept too\n")
+
+
+SUITE_ENVS = (
+    "mountaincar/MountainCarContinuous-v0",
+    "mazes/MazeStatic-v0",
+    "mujocomaze/PointMaze_UMaze-v3",
+    "dmc/cartpole-swingup",
+    "pybullet/HopperBulletEnv-v0",
+    "metaworld/reach-v3",
+)
+TRAIN_ONE_PER_SUITE = """
+import sys
+from perlin_rl.cli import main
+for i, env in enumerate({envs!r}):
+    for stream in (sys.stdout, sys.stderr):
+        print("=== " + env, file=stream, flush=True)
+    flags = ["n_envs=1", "eval_every=32", "eval_episodes=1", "algo_kwargs.n_steps=32",
+             "algo_kwargs.batch_size=32"]
+    sets = [a for flag in flags for a in ("--set", flag)]
+    code = main(["train", "--env", env, "--noise", "perlin", "--timesteps", "32", *sets,
+                 "--out", f"run{{i}}"])
+    assert code == 0, (env, code)
+"""
+OUR_LINES = (
+    re.compile(r"^=== \S+$"),
+    re.compile(r"^ *100% [━ ]+ 32/32 +\[.*\]$"),
+    re.compile(r"^1/1 runs complete, 0 failed, 0 to do; store run\d/results\.sqlite; report: .*$"),
+)
+
+
+@pytest.mark.slow
+def test_a_train_on_each_suite_prints_only_our_own_lines(tmp_path: Path):
+    result = _python(TRAIN_ONE_PER_SUITE.format(envs=SUITE_ENVS), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    stderr = result.stderr.splitlines()
+    assert stderr == [f"=== {env}" for env in SUITE_ENVS]
+    foreign = [
+        line
+        for line in result.stdout.splitlines()
+        if line.strip() and not any(p.match(line) for p in OUR_LINES)
+    ]
+    assert foreign == []
+    assert result.stdout.count("1/1 runs complete") == len(SUITE_ENVS)
