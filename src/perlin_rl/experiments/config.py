@@ -6,10 +6,8 @@ A run is one (env, noise, seed) with its settings; YAML files and `--set` are re
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import inspect
-import io
 import json
 import re
 from collections.abc import Iterable, Mapping
@@ -30,18 +28,6 @@ _RESERVED_PPO_ARGS = frozenset(
 _RESERVED_POLICY_ARGS = frozenset(
     {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
 )
-
-
-def import_quietly() -> None:
-    """Import the env and SB3 stacks with the notices they print on import silenced.
-
-    gym 0.26 (needed by pybullet) prints that it is unmaintained and gymnasium-robotics prints
-    a note on Adroit rewards, to stderr, on every import; neither concerns a harness user, and
-    a bad-input error must stay one line.
-    """
-    with contextlib.redirect_stderr(io.StringIO()):
-        import perlin_rl.envs
-        import perlin_rl.sb3  # noqa: F401
 
 
 def noise_kinds() -> tuple[str, ...]:

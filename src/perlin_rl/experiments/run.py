@@ -16,7 +16,7 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecNormalize
 from tqdm import TqdmExperimentalWarning
 
-from perlin_rl.experiments.config import RunConfig, import_quietly
+from perlin_rl.experiments.config import RunConfig
 from perlin_rl.experiments.evaluation import EvaluationCallback
 from perlin_rl.experiments.store import EvalRecord
 
@@ -49,7 +49,6 @@ def run_training(
     :param progress_bar: show SB3's progress bar
     :return: the evaluation and training records, in time order
     """
-    import_quietly()
     from perlin_rl.envs import actions_are, make_env
     from perlin_rl.sb3 import make_model
 
