@@ -5,6 +5,7 @@ Everything else those libraries write still gets through; nothing is patched or 
 
 from __future__ import annotations
 
+import functools
 import importlib
 import importlib.metadata
 import importlib.util
@@ -50,6 +51,7 @@ class _DroppingStream:
         return getattr(self._target, name)
 
 
+@functools.cache
 def _import_notices() -> frozenset[str]:
     """Return the notices that gym and gymnasium-robotics print at import, from their sources."""
     texts: set[str] = set()
