@@ -52,14 +52,20 @@ class MissingExtraError(ImportError):
     :param part: what was imported, e.g. ``"perlin_rl.sb3"``
     :param extra: the extra that brings its dependencies, e.g. ``"sb3"``
     :param missing: the top-level modules that could not be imported
+    :param only: a narrower ``pip install`` of just what is missing, offered after the extra
+        (a suite's own dependencies, say)
     """
 
-    def __init__(self, part: str, extra: str, missing: tuple[str, ...]) -> None:
+    def __init__(
+        self, part: str, extra: str, missing: tuple[str, ...], only: str | None = None
+    ) -> None:
         self.part = part
         self.extra = extra
         self.missing = missing
+        narrower = f", or only what it needs: pip install {only}" if only else ""
         super().__init__(
-            f'{part} needs {", ".join(missing)} (not installed): pip install "perlin-rl[{extra}]"',
+            f"{part} needs {', '.join(missing)} (not installed): "
+            f'pip install "perlin-rl[{extra}]"{narrower}',
             name=missing[0],
         )
 

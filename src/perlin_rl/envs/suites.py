@@ -9,6 +9,8 @@ import importlib.util
 from dataclasses import dataclass
 from typing import Literal
 
+from perlin_rl.extras import MissingExtraError
+
 ActionKind = Literal["velocity", "acceleration"]
 
 BASE = "base"
@@ -50,12 +52,10 @@ class Suite:
         return task
 
     def check_installed(self) -> None:
-        """Raise ImportError naming the ``pip install`` if a module of the suite is missing."""
-        missing = [m for m in self.modules if importlib.util.find_spec(m) is None]
+        """Raise MissingExtraError (an ImportError) naming the ``envs`` extra and ``pip``."""
+        missing = tuple(m for m in self.modules if importlib.util.find_spec(m) is None)
         if missing:
-            raise ImportError(
-                f"suite '{self.name}' needs {', '.join(missing)}: pip install {self.pip}"
-            )
+            raise MissingExtraError(f"suite '{self.name}'", "envs", missing, only=self.pip)
 
 
 # The colored-noise-in-PPO study's DeepMind Control tasks (Hollenstein et al., 2024), which the
