@@ -214,3 +214,15 @@ def test_a_train_on_each_suite_prints_only_our_own_lines(tmp_path: Path):
     ]
     assert foreign == []
     assert result.stdout.count("1/1 runs complete") == len(SUITE_ENVS)
+
+
+def test_a_suite_without_its_dependencies_names_the_envs_extra():
+    from perlin_rl.envs.suites import Suite
+
+    suite = Suite("x", ("t",), "base", "acceleration", ("no_such_module_xyz",), "no-such-pkg==1")
+    with pytest.raises(MissingExtraError) as caught:
+        suite.check_installed()
+    assert str(caught.value) == (
+        "suite 'x' needs no_such_module_xyz (not installed): pip install \"perlin-rl[envs]\", "
+        "or only what it needs: pip install no-such-pkg==1"
+    )
