@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from perlin_rl import __version__
+import perlin_rl
 from perlin_rl.extras import MissingExtraError
 
 if TYPE_CHECKING:
@@ -242,7 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="perlin-rl",
         description="Perlin noise for exploration in reinforcement learning.",
     )
-    parser.add_argument("--version", action="version", version=f"perlin-rl {__version__}")
+    parser.add_argument("--version", action="version", version=f"perlin-rl {perlin_rl.__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_noise_demo(subparsers)
     _add_fit_normalizer(subparsers)
