@@ -1,4 +1,4 @@
-"""Narrow silencers of the notices other libraries print at import, each dropping one message.
+"""Narrow silencers of what other libraries print as they load or connect, one message each.
 
 Everything else those libraries write still gets through; nothing is patched or left changed.
 """
