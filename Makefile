@@ -11,6 +11,7 @@ $(STAMP): requirements.lock pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade "pip>=24"
 	$(PY) -m pip install --quiet -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps $$(sed -n 's/^# no-deps: //p' requirements.lock)
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e ".[all,dev]"
 	touch $(STAMP)
 
@@ -34,6 +35,7 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/noise.py
 	$(PY) bench/training_overhead.py
+	$(PY) bench/envs.py
 	$(PY) bench/imports.py
 
 clean:

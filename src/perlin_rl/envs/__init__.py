@@ -1,9 +1,10 @@
 """The paper's environments and benchmark suites, by name, with their PPO presets.
 
-Importing registers ``PerlinRL/ExplorationBox-v0``, ``PerlinRL/MazeStatic-v0`` and
-``PerlinRL/MazeRandomGoal-v0`` with gymnasium. Env ids are ``"<suite>/<task>"``, e.g.
-``"dmc/cartpole-swingup_sparse"``; ``make_env`` also takes any gymnasium id. See docs/envs.md.
-It needs the `sb3` extra; the suites but MountainCar need `pip install "perlin-rl[envs]"`.
+Importing registers ``PerlinRL/ExplorationBox-v0``, ``PerlinRL/MazeStatic-v{0,1}``,
+``PerlinRL/MazeRandomGoal-v{0,1}`` and the MujocoMaze port's ``MujocoMaze/*`` with gymnasium.
+Env ids are ``"<suite>/<task>"``, e.g. ``"dmc/cartpole-swingup_sparse"``; ``make_env`` also
+takes any gymnasium id. See docs/envs.md. It needs the `sb3` extra; the suites but
+MountainCar need `pip install "perlin-rl[envs]"`.
 """
 
 from perlin_rl.extras import extra_needed

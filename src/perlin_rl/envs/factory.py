@@ -43,7 +43,7 @@ def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]
         # Registers dm_control/* with gymnasium; dm_control tries a GLFW renderer as it loads.
         with glfw_display_error_ignored():
             import shimmy  # noqa: F401
-    if suite.name == "mujocomaze":
+    if suite.name == "d4rlmaze":
         with import_notices_dropped():
             import gymnasium_robotics
 
