@@ -173,14 +173,16 @@ def test_bullet_lines_alone_are_dropped(capfd: pytest.CaptureFixture[str]):
     assert (out, err) == ("kept\n", "kept too\n")
 
 
-SUITE_ENVS = (
-    "mountaincar/MountainCarContinuous-v0",
-    "mazes/MazeStatic-v0",
-    "mujocomaze/PointMaze_UMaze-v3",
-    "dmc/cartpole-swingup",
-    "pybullet/HopperBulletEnv-v0",
-    "metaworld/reach-v3",
-)
+# The newest version of each id: gymnasium warns (fairly) that an older one is out of date.
+ONE_ENV_PER_SUITE = {
+    "mountaincar": "mountaincar/MountainCarContinuous-v0",
+    "mazes": "mazes/MazeStatic-v1",
+    "mujocomaze": "mujocomaze/PointUMaze-v1",
+    "d4rlmaze": "d4rlmaze/PointMaze_UMaze-v3",
+    "dmc": "dmc/cartpole-swingup",
+    "pybullet": "pybullet/HopperBulletEnv-v0",
+    "metaworld": "metaworld/reach-v3",
+}
 TRAIN_ONE_PER_SUITE = """
 import sys
 from perlin_rl.cli import main
@@ -203,17 +205,21 @@ OUR_LINES = (
 
 @pytest.mark.slow
 def test_a_train_on_each_suite_prints_only_our_own_lines(tmp_path: Path):
-    result = _python(TRAIN_ONE_PER_SUITE.format(envs=SUITE_ENVS), cwd=tmp_path)
+    from perlin_rl.envs import SUITES
+
+    assert set(ONE_ENV_PER_SUITE) == set(SUITES)
+    suite_envs = tuple(ONE_ENV_PER_SUITE.values())
+    result = _python(TRAIN_ONE_PER_SUITE.format(envs=suite_envs), cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     stderr = result.stderr.splitlines()
-    assert stderr == [f"=== {env}" for env in SUITE_ENVS]
+    assert stderr == [f"=== {env}" for env in suite_envs]
     foreign = [
         line
         for line in result.stdout.splitlines()
         if line.strip() and not any(p.match(line) for p in OUR_LINES)
     ]
     assert foreign == []
-    assert result.stdout.count("1/1 runs complete") == len(SUITE_ENVS)
+    assert result.stdout.count("1/1 runs complete") == len(suite_envs)
 
 
 def test_a_suite_without_its_dependencies_names_the_envs_extra():
