@@ -10,7 +10,10 @@ import sqlite3
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeGuard
+
+import perlin_rl
+from perlin_rl.extras import MissingExtraError
 
 if TYPE_CHECKING:
     from perlin_rl.experiments.store import DamagedStoreError
@@ -100,9 +103,6 @@ def _finish(summary: SweepSummary, out: str) -> int:
 
 
 def _run_train(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.config import RunConfig
     from perlin_rl.experiments.config_parsing import apply_assignments, validate
     from perlin_rl.experiments.run import check_action_spaces
@@ -165,9 +165,6 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_sweep(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.config_parsing import build_sweep_config
     from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep
@@ -246,9 +243,6 @@ def _add_report(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.demo import run_demo
 
     try:
@@ -282,6 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="perlin-rl",
         description="Perlin noise for exploration in reinforcement learning.",
     )
+    parser.add_argument("--version", action="version", version=f"perlin-rl {perlin_rl.__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_noise_demo(subparsers)
     _add_fit_normalizer(subparsers)
@@ -296,22 +291,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the `perlin-rl` command line.
 
     :param argv: the arguments without the program name (None = `sys.argv[1:]`)
-    :return: the exit status: 0 on success, 2 on bad input (reported on one stderr line)
+    :return: the exit status: 0 on success, 2 on bad input or a missing extra (reported on one
+        stderr line)
     """
-    from perlin_rl.experiments.store import DamagedStoreError
-
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except DamagedStoreError as error:
-        print(
-            f"perlin-rl {args.command}: error: {error}; {_way_forward(error, args)}",
-            file=sys.stderr,
-        )
-        return 2
-    except ValueError as error:
+    except (ValueError, MissingExtraError) as error:
+        if _is_damaged_store(error):
+            print(
+                f"perlin-rl {args.command}: error: {error}; {_way_forward(error, args)}",
+                file=sys.stderr,
+            )
+            return 2
         print(f"perlin-rl {args.command}: error: {error}", file=sys.stderr)
         return 2
+
+
+def _is_damaged_store(error: Exception) -> TypeGuard[DamagedStoreError]:
+    # Only a command that opened a store raises it, so the others need not import the harness
+    # (and its `experiments` extra) to tell.
+    store = sys.modules.get("perlin_rl.experiments.store")
+    return store is not None and isinstance(error, store.DamagedStoreError)
 
 
 def _way_forward(error: DamagedStoreError, args: argparse.Namespace) -> str:

@@ -9,6 +9,7 @@ import importlib.util
 from dataclasses import dataclass, field
 
 from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
+from perlin_rl.extras import MissingExtraError
 from perlin_rl.metrics.smoothness import ActionKind
 
 BASE = "base"
@@ -59,12 +60,10 @@ class Suite:
         return task
 
     def check_installed(self) -> None:
-        """Raise ImportError naming the ``pip install`` if a module of the suite is missing."""
-        missing = [m for m in self.modules if importlib.util.find_spec(m) is None]
+        """Raise MissingExtraError (an ImportError) naming the ``envs`` extra and ``pip``."""
+        missing = tuple(m for m in self.modules if importlib.util.find_spec(m) is None)
         if missing:
-            raise ImportError(
-                f"suite '{self.name}' needs {', '.join(missing)}: pip install {self.pip}"
-            )
+            raise MissingExtraError(f"suite '{self.name}'", "envs", missing, only=self.pip)
 
 
 # The colored-noise-in-PPO study's DeepMind Control tasks (Hollenstein et al., 2024), which the

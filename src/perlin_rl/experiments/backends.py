@@ -5,9 +5,7 @@ Every backend runs `execute(run_fn, config, out)` and hands its Outcome back to 
 
 from __future__ import annotations
 
-import contextlib
 import ctypes
-import io
 import multiprocessing
 import os
 import pickle
@@ -134,12 +132,11 @@ def _child(conn: Connection, payload: bytes, out: Path | None) -> None:
     # The driver alone decides when to stop: a terminal's Ctrl-C also reaches this process.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _die_with_parent()
-    # The run function and config arrive pickled so that the imports they need happen here,
-    # with the notices gym and gymnasium-robotics print on import silenced. The payload is
-    # ours: LocalBackend.submit pickled it in the parent that spawned this process, and it
-    # never passes through a file or a socket, so unpickling it trusts no one but ourselves.
-    with contextlib.redirect_stderr(io.StringIO()):
-        run_fn, config = pickle.loads(payload)
+    # The run function and config arrive pickled so that the imports they need happen here
+    # (quietly: perlin_rl.silencers drops the notices of gym and gymnasium-robotics). The
+    # payload is ours: LocalBackend.submit pickled it in the parent that spawned this process,
+    # and it never passes through a file or a socket, so unpickling it trusts only ourselves.
+    run_fn, config = pickle.loads(payload)
     outcome = execute(run_fn, config, out)
     try:
         conn.send(outcome)

@@ -6,11 +6,9 @@ A run is one (env, noise, seed) with its settings; YAML files and `--set` are re
 
 from __future__ import annotations
 
-import contextlib
 import difflib
 import hashlib
 import importlib
-import io
 import json
 import re
 from collections.abc import Iterable, Mapping
@@ -25,18 +23,6 @@ from perlin_rl.experiments.ppo_arguments import (
 )
 
 _NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
-
-
-def import_quietly() -> None:
-    """Import the env and SB3 stacks with the notices they print on import silenced.
-
-    gym 0.26 (needed by pybullet) prints that it is unmaintained and gymnasium-robotics prints
-    a note on Adroit rewards, to stderr, on every import; neither concerns a harness user, and
-    a bad-input error must stay one line.
-    """
-    with contextlib.redirect_stderr(io.StringIO()):
-        import perlin_rl.envs
-        import perlin_rl.sb3  # noqa: F401
 
 
 def check_env(env_id: str) -> None:
