@@ -4,13 +4,15 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast lint format bench clean
+.PHONY: demo test test-fast lint format bench docs clean
 
+# The lock has the exact pins of every extra; the package itself goes in without resolving.
 $(STAMP): requirements.lock pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade "pip>=24"
 	$(PY) -m pip install --quiet -r requirements.lock
-	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m pip install --quiet --no-deps $$(sed -n 's/^# no-deps: //p' requirements.lock)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e ".[all,dev]"
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -33,6 +35,11 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/noise.py
 	$(PY) bench/training_overhead.py
+	$(PY) bench/envs.py
+	$(PY) bench/imports.py
+
+docs: $(STAMP)
+	$(VENV)/bin/mkdocs build --strict
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache build src/*.egg-info
+	rm -rf $(VENV) .pytest_cache .ruff_cache build site src/*.egg-info

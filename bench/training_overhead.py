@@ -3,8 +3,9 @@
 White, perlin, pink and gSDE through ``make_model``, plus SB3's plain ``MlpPolicy`` as the
 reference without perlin-rl, side by side in one process on MountainCarContinuous-v0 (1 action
 dim) and HalfCheetah-v5 (6 dims), 4 envs, the paper's base hyper-parameters (appendix C,
-table 1). Repeats are interleaved so load from other processes hits every variant alike.
-Run: ``.venv/bin/python bench/training_overhead.py [--repeats 7] [--rollouts 3]``.
+table 1). Repeats are interleaved so load from other processes hits every variant alike, and
+every ratio is against plain SB3. Run: ``.venv/bin/python bench/training_overhead.py
+[--repeats 7] [--rollouts 3] [--variants "sb3 MlpPolicy,white,perlin"]``.
 """
 
 from __future__ import annotations
@@ -12,10 +13,12 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 import stable_baselines3
 import torch as th
 from stable_baselines3 import PPO
@@ -27,6 +30,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from perlin_rl.sb3 import make_model
 
 ENVS = ("MountainCarContinuous-v0", "HalfCheetah-v5")
+REFERENCE = "sb3 MlpPolicy"
 N_ENVS = 4
 # Table 1: 2048 samples per rollout over 4 envs, batch 128, 10 epochs; gSDE 20 epochs, batch 2048.
 BASE = {
@@ -102,6 +106,31 @@ def timed_run(
     return Run(steps, wall, cpu, collect)
 
 
+def forward_costs(
+    builds: dict[str, Callable[[VecNormalize, int], BaseAlgorithm]], env_id: str, blocks: int
+) -> dict[str, float]:
+    """Return each variant's fastest time of one collection ``policy(obs)`` call, in us.
+
+    As in ``collect_rollouts``: no gradients, the 4 envs' observations, and a new
+    ``_last_episode_starts`` array before each call (no episode ends). Blocks of 500 calls are
+    interleaved across the variants; the fastest block is the least disturbed.
+    """
+    models = {name: build(venv(env_id, 0), 0) for name, build in builds.items()}
+    best = dict.fromkeys(models, float("inf"))
+    for _ in range(blocks):
+        for name, model in models.items():
+            obs = th.as_tensor(model.env.reset())
+            start = time.process_time()
+            with th.no_grad():
+                for _ in range(500):
+                    model._last_episode_starts = np.zeros(N_ENVS, dtype=bool)
+                    model.policy(obs)
+            best[name] = min(best[name], (time.process_time() - start) / 500 * 1e6)
+    for model in models.values():
+        model.get_env().close()
+    return best
+
+
 def machine() -> str:
     """Return one line naming the CPU, the cores and the library versions."""
     cpu = platform.processor() or platform.machine()
@@ -121,14 +150,23 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="interleaved runs per variant")
     parser.add_argument("--rollouts", type=int, default=3, help="PPO iterations per run")
+    parser.add_argument(
+        "--variants", help=f"comma-separated variants to run (default all; {REFERENCE} always)"
+    )
     args = parser.parse_args()
     # SB3's advice for MLP policies on CPU; on a shared machine more threads only contend.
     th.set_num_threads(1)
     builds = variants()
+    if args.variants:
+        chosen = {REFERENCE, *(name.strip() for name in args.variants.split(","))}
+        unknown = sorted(chosen - set(builds))
+        if unknown:
+            parser.error(f"unknown variants {unknown}; choose one of: {', '.join(builds)}")
+        builds = {name: build for name, build in builds.items() if name in chosen}
     load_before = os.getloadavg()
     runs: dict[tuple[str, str], list[Run]] = {}
     for env_id in ENVS:
-        timed_run(builds["white"], env_id, seed=0, rollouts=1)  # warm-up, not counted
+        timed_run(builds[REFERENCE], env_id, seed=0, rollouts=1)  # warm-up, not counted
         names = list(builds)
         for repeat in range(args.repeats):
             # Rotate the order so no variant always runs first (or last) in a round.
@@ -136,37 +174,46 @@ def main() -> None:
             for name in names[shift:] + names[:shift]:
                 run = timed_run(builds[name], env_id, seed=repeat, rollouts=args.rollouts)
                 runs.setdefault((env_id, name), []).append(run)
+    costs = {env_id: forward_costs(builds, env_id, blocks=3 * args.repeats) for env_id in ENVS}
     load_after = os.getloadavg()
     print(f"Machine: {machine()}")
     print(f"Load average (1, 5, 15 min) before: {load_before}, after: {load_after}")
     print(
-        f"{args.repeats} interleaved runs per variant and env, each {args.rollouts} PPO "
-        f"iterations ({args.rollouts * BASE['n_steps'] * N_ENVS} env steps) plus one rollout "
-        "collected alone; best run of each\n"
+        f"{args.repeats} interleaved rounds (each variant once per round, in rotating order), "
+        f"each run {args.rollouts} PPO iterations ({args.rollouts * BASE['n_steps'] * N_ENVS} "
+        "env steps) plus one rollout collected alone. Rates: the best run of each variant; "
+        f"ratios: the median over rounds of the variant's rate over {REFERENCE}'s in the same "
+        "round, which cancels load that drifts between rounds\n"
     )
     print(
-        "| env | noise | steps/s, CPU time | vs white | steps/s, wall | vs white "
-        "| collection only, steps/s, CPU time | vs white |"
+        "| env | noise | steps/s, CPU time | vs sb3 | steps/s, wall | vs sb3 "
+        "| collection only, steps/s, CPU time | vs sb3 |"
     )
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     collected = BASE["n_steps"] * N_ENVS
+
+    def rates(run: Run) -> tuple[float, float, float]:
+        return run.steps / run.cpu, run.steps / run.wall, collected / run.collect_cpu
+
     for env_id in ENVS:
-        # Other processes only ever slow a run down, so each variant's fastest run is the
-        # least disturbed estimate of its own cost.
-        rates = {
-            name: (
-                max(r.steps / r.cpu for r in runs[(env_id, name)]),
-                max(r.steps / r.wall for r in runs[(env_id, name)]),
-                max(collected / r.collect_cpu for r in runs[(env_id, name)]),
-            )
-            for name in builds
-        }
-        white = rates["white"]
-        for name, rate in rates.items():
+        reference = [rates(r) for r in runs[(env_id, REFERENCE)]]
+        for name in builds:
+            mine = [rates(r) for r in runs[(env_id, name)]]
             cells = [env_id, name]
-            for value, reference in zip(rate, white, strict=True):
-                cells += [f"{value:.0f}", f"{value / reference:.3f}"]
+            for column in range(3):
+                # Other processes only ever slow a run down: the fastest run is the least
+                # disturbed estimate of a variant's own cost.
+                best = max(rate[column] for rate in mine)
+                ratios = [m[column] / r[column] for m, r in zip(mine, reference, strict=True)]
+                cells += [f"{best:.0f}", f"{statistics.median(ratios):.3f}"]
             print("| " + " | ".join(cells) + " |")
+    print("\nOne collection `policy(obs)` call (4 envs, no gradients), fastest block, in us:\n")
+    print("| env | " + " | ".join(builds) + " |")
+    print("| --- |" + " ---: |" * len(builds))
+    for env_id, cost in costs.items():
+        reference = cost[REFERENCE]
+        cells = [f"{us:.1f} ({us - reference:+.1f})" for us in cost.values()]
+        print(f"| {env_id} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

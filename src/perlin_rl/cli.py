@@ -6,12 +6,17 @@ Each subcommand is added by a small `_add_<name>` function that sets `func`; `ma
 from __future__ import annotations
 
 import argparse
+import sqlite3
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeGuard
+
+import perlin_rl
+from perlin_rl.extras import MissingExtraError
 
 if TYPE_CHECKING:
+    from perlin_rl.experiments.store import DamagedStoreError
     from perlin_rl.experiments.sweep import SweepSummary
 
 
@@ -66,6 +71,26 @@ def _add_fit_normalizer(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=_run_fit_normalizer)
 
 
+def _steps(text: str) -> int:
+    """Parse a number of steps: an int or an integral float such as 1e5 (argparse type)."""
+    try:
+        value = float(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of steps, got {text!r}"
+        ) from None
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f"expected a whole number of steps, got {text!r}")
+    return int(value)
+
+
+_TIMESTEPS_HELP = (
+    "training steps per run, summed over the envs (default 1e6; 1e5 is fine). Training stops "
+    "at the first rollout boundary at or past it (a multiple of n_steps x n_envs), where the "
+    "final evaluation is logged"
+)
+
+
 def _finish(summary: SweepSummary, out: str) -> int:
     print(
         f"{summary.complete}/{summary.total} runs complete, {summary.failed} failed, "
@@ -78,23 +103,35 @@ def _finish(summary: SweepSummary, out: str) -> int:
 
 
 def _run_train(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
-    from perlin_rl.experiments.config import RunConfig, merge
-    from perlin_rl.experiments.config_parsing import parse_assignments, validate
+    from perlin_rl.experiments.config import RunConfig
+    from perlin_rl.experiments.config_parsing import apply_assignments, validate
+    from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import train
 
     flags = {"env": args.env, "noise": {"kind": args.noise}, "seed": args.seed}
     if args.timesteps is not None:
         flags["timesteps"] = args.timesteps
-    config = validate(RunConfig, merge(flags, parse_assignments(args.set)))
+    config = validate(RunConfig, apply_assignments(flags, args.set))
+    check_action_spaces([config.env])
     try:
         summary = train(config, args.out)
     except KeyboardInterrupt:
+        # Ctrl-C, or SIGTERM, which `train` turns into KeyboardInterrupt.
         print("interrupted: rerun the same command to train the run again", file=sys.stderr)
         return 130
+    except sqlite3.Error as error:
+        return _store_failed(args.command, error)
     return _finish(summary, args.out)
+
+
+def _store_failed(command: str, error: sqlite3.Error) -> int:
+    # A write that failed after the store was opened and checked (a full disk, a lost mount).
+    print(
+        f"perlin-rl {command}: the store could not be written ({error}); finished runs are "
+        "kept, rerun to resume",
+        file=sys.stderr,
+    )
+    return 1
 
 
 def _add_set_option(parser: argparse.ArgumentParser) -> None:
@@ -103,8 +140,10 @@ def _add_set_option(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a config key, dotted for nesting (e.g. eval_every=5000, "
-        "algo_kwargs.n_steps=64); values are YAML; repeatable",
+        help="override a config key, dotted for nesting, a number indexing a list (e.g. "
+        "eval_every=5000, algo_kwargs.n_steps=64, noises.0.noise_kwargs.k_speed=0.1 for the "
+        "first of --noises; noise.noise_kwargs.k_speed=0.1 in train); values are YAML; "
+        "repeatable",
     )
 
 
@@ -119,19 +158,15 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--env", required=True, help="env id, e.g. MountainCarContinuous-v0")
     parser.add_argument("--noise", required=True, help="noise kind, e.g. perlin, white, gsde")
     parser.add_argument("--seed", type=int, default=0, help="seed (default 0)")
-    parser.add_argument("--timesteps", type=int, help="training steps (default 1e6)")
+    parser.add_argument("--timesteps", type=_steps, help=_TIMESTEPS_HELP)
     _add_set_option(parser)
     parser.add_argument("--out", required=True, help="output dir")
     parser.set_defaults(func=_run_train)
 
 
 def _run_sweep(args: argparse.Namespace) -> int:
-    import sqlite3
-
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep
 
     noises = None if args.noises is None else [n.strip() for n in args.noises.split(",")]
@@ -143,6 +178,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
         "timesteps": args.timesteps,
     }
     config = build_sweep_config(args.config, values, args.set)
+    check_action_spaces(config.all_envs())
     if args.backend == "jax":
         from perlin_rl.experiments.jax_engine import run_jax_sweep
 
@@ -157,12 +193,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
             retry_failed=args.retry_failed,
         )
     except sqlite3.Error as error:
-        print(
-            f"perlin-rl sweep: the store could not be written ({error}); finished runs are "
-            "kept, rerun to resume",
-            file=sys.stderr,
-        )
-        return 1
+        return _store_failed(args.command, error)
     return _finish(summary, args.out)
 
 
@@ -178,7 +209,7 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--env", action="extend", nargs="+", help="env id(s) to run")
     parser.add_argument("--noises", help="comma-separated noise kinds, e.g. perlin,white,gsde")
     parser.add_argument("--seeds", type=int, help="number of seeds (seeds 0..N-1)")
-    parser.add_argument("--timesteps", type=int, help="training steps per run")
+    parser.add_argument("--timesteps", type=_steps, help=_TIMESTEPS_HELP)
     parser.add_argument("--config", help="YAML file of the sweep config")
     _add_set_option(parser)
     parser.add_argument(
@@ -221,9 +252,6 @@ def _add_report(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.config import import_quietly
-
-    import_quietly()
     from perlin_rl.experiments.demo import run_demo
 
     try:
@@ -257,6 +285,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="perlin-rl",
         description="Perlin noise for exploration in reinforcement learning.",
     )
+    parser.add_argument("--version", action="version", version=f"perlin-rl {perlin_rl.__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_noise_demo(subparsers)
     _add_fit_normalizer(subparsers)
@@ -271,14 +300,38 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the `perlin-rl` command line.
 
     :param argv: the arguments without the program name (None = `sys.argv[1:]`)
-    :return: the exit status: 0 on success, 2 on bad input (reported on one stderr line)
+    :return: the exit status: 0 on success, 2 on bad input or a missing extra (reported on one
+        stderr line)
     """
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except ValueError as error:
+    except (ValueError, MissingExtraError) as error:
+        if _is_damaged_store(error):
+            print(
+                f"perlin-rl {args.command}: error: {error}; {_way_forward(error, args)}",
+                file=sys.stderr,
+            )
+            return 2
         print(f"perlin-rl {args.command}: error: {error}", file=sys.stderr)
         return 2
+
+
+def _is_damaged_store(error: Exception) -> TypeGuard[DamagedStoreError]:
+    # Only a command that opened a store raises it, so the others need not import the harness
+    # (and its `experiments` extra) to tell.
+    store = sys.modules.get("perlin_rl.experiments.store")
+    return store is not None and isinstance(error, store.DamagedStoreError)
+
+
+def _way_forward(error: DamagedStoreError, args: argparse.Namespace) -> str:
+    writes = getattr(args, "out", None) is not None
+    steps = ["start afresh with another --out"] if writes else []
+    if error.salvageable:
+        steps.append(f"salvage its rows with `sqlite3 {error.path} .recover`")
+    elif not writes:
+        steps.append("it holds no results to report")
+    return f"{' or '.join(steps)} (docs/harness.md, Troubleshooting)"
 
 
 if __name__ == "__main__":

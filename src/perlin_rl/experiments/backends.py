@@ -5,14 +5,11 @@ Every backend runs `execute(run_fn, config, out)` and hands its Outcome back to 
 
 from __future__ import annotations
 
-import contextlib
 import ctypes
-import io
 import multiprocessing
 import os
 import pickle
 import signal
-import socket
 import sys
 import time
 import traceback
@@ -21,14 +18,12 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any, Protocol
-from urllib.parse import urlsplit
 
 from perlin_rl.experiments.config import RunConfig
 from perlin_rl.experiments.store import EvalRecord
 
 BACKENDS = ("local", "ray")
 RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]
-RAY_CONNECT_TIMEOUT = 5.0
 _PR_SET_PDEATHSIG = 1
 
 
@@ -137,10 +132,11 @@ def _child(conn: Connection, payload: bytes, out: Path | None) -> None:
     # The driver alone decides when to stop: a terminal's Ctrl-C also reaches this process.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _die_with_parent()
-    # The run function and config arrive pickled so that the imports they need happen here,
-    # with the notices gym and gymnasium-robotics print on import silenced.
-    with contextlib.redirect_stderr(io.StringIO()):
-        run_fn, config = pickle.loads(payload)
+    # The run function and config arrive pickled so that the imports they need happen here
+    # (quietly: perlin_rl.silencers drops the notices of gym and gymnasium-robotics). The
+    # payload is ours: LocalBackend.submit pickled it in the parent that spawned this process,
+    # and it never passes through a file or a socket, so unpickling it trusts only ourselves.
+    run_fn, config = pickle.loads(payload)
     outcome = execute(run_fn, config, out)
     try:
         conn.send(outcome)
@@ -229,110 +225,6 @@ class LocalBackend:
         self.cancel()
 
 
-def check_ray_address(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
-    """Check that a Ray address answers, quickly, before handing it to `ray.init`.
-
-    :param address: "auto", "host:port" (a cluster's GCS) or "ray://host:port" (Ray client)
-    :param timeout: seconds to wait for a TCP connection
-    :raises ValueError: if the address is malformed or nothing answers there
-    """
-    if address == "auto":
-        return
-    parts = urlsplit(address if "://" in address else f"ray://{address}")
-    try:
-        host, port = parts.hostname, parts.port
-    except ValueError:
-        host, port = None, None
-    if not host or port is None:
-        raise ValueError(f"bad Ray address {address!r}; use host:port, ray://host:port or auto")
-    try:
-        with socket.create_connection((host, port), timeout=timeout):
-            pass
-    except OSError as error:
-        reason = error.strerror or type(error).__name__
-        raise ValueError(f"Ray address {address!r} does not answer ({reason})") from None
-
-
-class RayBackend:
-    """Runs each config as a Ray task with one CPU.
-
-    With an address it joins that cluster (which must have perlin-rl installed, and a shared
-    output dir for TensorBoard logs and models); without one it uses the Ray this process
-    already initialised, or starts a local one with `workers` CPUs.
-
-    :param workers: tasks in flight at once; None = the cluster's CPUs
-    :param run_fn: the training function (importable on the workers)
-    :param out: the output dir passed to it
-    :param address: the Ray cluster, None = local
-    """
-
-    interruptible = True
-
-    def __init__(
-        self, workers: int | None, run_fn: RunFn, out: Path | None, address: str | None = None
-    ) -> None:
-        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-        import ray
-
-        self._ray = ray
-        self._owns = not ray.is_initialized()
-        if self._owns:
-            if address is not None:
-                check_ray_address(address)
-            try:
-                ray.init(
-                    address=address,
-                    num_cpus=None if address is not None else (workers or os.cpu_count()),
-                    include_dashboard=False,
-                    log_to_driver=False,
-                    configure_logging=False,
-                )
-            except ConnectionError as error:
-                raise ValueError(f"cannot connect to Ray at {address!r}: {error}") from None
-        self.capacity = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
-        self._task = ray.remote(num_cpus=1, max_retries=0)(execute)
-        self._run_fn, self._out = run_fn, out
-        self._refs: dict[Any, str] = {}
-
-    def submit(self, config: RunConfig) -> None:
-        """Submit the run as a task."""
-        self._refs[self._task.remote(self._run_fn, config, self._out)] = config.run_id
-
-    def active(self) -> list[str]:
-        """Return the runs whose task has not been collected."""
-        return list(self._refs.values())
-
-    def wait(self, timeout: float) -> list[Outcome]:
-        """Collect the tasks that finished."""
-        if not self._refs:
-            return []
-        ready, rest = self._ray.wait(list(self._refs), num_returns=1, timeout=timeout)
-        if ready and rest:
-            ready += self._ray.wait(rest, num_returns=len(rest), timeout=0)[0]
-        outcomes = []
-        for ref in ready:
-            run_id = self._refs.pop(ref)
-            try:
-                outcomes.append(self._ray.get(ref))
-            except self._ray.exceptions.RayError as error:
-                outcomes.append(Outcome(run_id, None, f"Ray task failed: {error}", None))
-        return outcomes
-
-    def cancel(self) -> list[str]:
-        """Cancel every task in flight."""
-        ids = list(self._refs.values())
-        for ref in self._refs:
-            self._ray.cancel(ref, force=True)
-        self._refs.clear()
-        return ids
-
-    def close(self) -> None:
-        """Cancel what still runs; shut Ray down if this backend started it."""
-        self.cancel()
-        if self._owns:
-            self._ray.shutdown()
-
-
 def check_backend(name: str, workers: int | None, ray_address: str | None) -> None:
     """Check backend arguments before a sweep touches its store.
 
@@ -348,12 +240,14 @@ def check_backend(name: str, workers: int | None, ray_address: str | None) -> No
     if ray_address is not None:
         if name != "ray":
             raise ValueError("a Ray address needs the ray backend (--backend ray)")
+        from perlin_rl.experiments.ray_backend import check_ray_address
+
         check_ray_address(ray_address)
 
 
 def make_backend(
     name: str, workers: int | None, run_fn: RunFn, out: Path | None, ray_address: str | None
-) -> LocalBackend | RayBackend:
+) -> Backend:
     """Build a sweep backend by name.
 
     :param name: "local" or "ray"
@@ -366,4 +260,7 @@ def make_backend(
     check_backend(name, workers, ray_address)
     if name == "local":
         return LocalBackend(workers or os.cpu_count() or 1, run_fn, out)
+    # Imported here: ray_backend builds on this module's Outcome and execute.
+    from perlin_rl.experiments.ray_backend import RayBackend
+
     return RayBackend(workers, run_fn, out, ray_address)

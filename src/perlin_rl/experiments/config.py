@@ -6,82 +6,33 @@ A run is one (env, noise, seed) with its settings; YAML files and `--set` are re
 
 from __future__ import annotations
 
-import contextlib
+import difflib
 import hashlib
-import inspect
-import io
+import importlib
 import json
 import re
 from collections.abc import Iterable, Mapping
-from functools import cache
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-GSDE = "gsde"
-# make_model takes only `sde_sample_freq` from the noise_kwargs of gSDE (issue 3's contract).
-GSDE_KWARGS = ("sde_sample_freq",)
+from perlin_rl.experiments.ppo_arguments import (
+    check_ppo_ranges,
+    policy_arguments,
+    ppo_arguments,
+)
+
 _NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
-# Arguments of PPO that the harness sets itself, so a config may not.
-_RESERVED_PPO_ARGS = frozenset(
-    {"self", "policy", "env", "seed", "tensorboard_log", "verbose", "_init_setup_model"}
-    | {"use_sde", "sde_sample_freq"}
-)
-_RESERVED_POLICY_ARGS = frozenset(
-    {"self", "observation_space", "action_space", "lr_schedule", "use_sde"}
-)
-
-
-def import_quietly() -> None:
-    """Import the env and SB3 stacks with the notices they print on import silenced.
-
-    gym 0.26 (needed by pybullet) prints that it is unmaintained and gymnasium-robotics prints
-    a note on Adroit rewards, to stderr, on every import; neither concerns a harness user, and
-    a bad-input error must stay one line.
-    """
-    with contextlib.redirect_stderr(io.StringIO()):
-        import perlin_rl.envs
-        import perlin_rl.sb3  # noqa: F401
-
-
-def noise_kinds() -> tuple[str, ...]:
-    """Return every noise kind a run accepts: the kinds of `perlin_rl.noise` and gSDE.
-
-    :return: the kinds, in the order of `perlin_rl.noise.NOISE_KINDS`, then "gsde"
-    """
-    from perlin_rl.noise import NOISE_KINDS
-
-    return (*NOISE_KINDS, GSDE)
-
-
-@cache
-def ppo_arguments() -> tuple[str, ...]:
-    """Return the PPO arguments a config may set in `algo_kwargs`.
-
-    :return: the names of `stable_baselines3.PPO.__init__` minus those the harness sets
-    """
-    from stable_baselines3 import PPO
-
-    return tuple(p for p in inspect.signature(PPO).parameters if p not in _RESERVED_PPO_ARGS)
-
-
-@cache
-def policy_arguments() -> tuple[str, ...]:
-    """Return the policy arguments a config may set in `algo_kwargs.policy_kwargs`.
-
-    :return: the names of `ActorCriticPolicy.__init__` minus those the harness sets
-    """
-    from stable_baselines3.common.policies import ActorCriticPolicy
-
-    names = inspect.signature(ActorCriticPolicy).parameters
-    return tuple(p for p in names if p not in _RESERVED_POLICY_ARGS)
 
 
 def check_env(env_id: str) -> None:
-    """Check that an env id names a suite's env or a registered gymnasium env.
+    """Check that an env id names a suite's env, a gymnasium id or a `module:EnvId`.
 
-    :param env_id: `"<suite>/<task>"` or a gymnasium id
-    :raises ValueError: naming the id and the suites' ids
+    A `module:EnvId` (gymnasium's form, which `make_env` accepts) imports the module, which
+    registers the env, and then needs EnvId in gymnasium's registry.
+
+    :param env_id: `"<suite>/<task>"`, a gymnasium id or `"module:EnvId"`
+    :raises ValueError: naming the id, the nearest known ids and the suites
     """
     import gymnasium
 
@@ -89,9 +40,25 @@ def check_env(env_id: str) -> None:
     from perlin_rl.envs.suites import resolve
 
     suite, _ = resolve(env_id)
-    if suite is None and env_id not in gymnasium.registry:
-        known = ", ".join(env for envs in SUITES.values() for env in envs)
-        raise ValueError(f"unknown env {env_id!r}; use a gymnasium id or one of: {known}")
+    if suite is not None or env_id in gymnasium.registry:
+        return
+    module, sep, name = env_id.rpartition(":")
+    if sep:
+        try:
+            importlib.import_module(module)
+        except ImportError as error:
+            raise ValueError(
+                f"unknown env {env_id!r}: cannot import {module!r} ({error})"
+            ) from None
+        if name in gymnasium.registry:
+            return
+    known = [env for envs in SUITES.values() for env in envs] + list(gymnasium.registry)
+    close = difflib.get_close_matches(name if sep else env_id, known, n=3, cutoff=0.8)
+    hint = f" (did you mean {', '.join(close)}?)" if close else ""
+    raise ValueError(
+        f"unknown env {env_id!r}{hint}; use a gymnasium id, 'module:EnvId', or an env of a "
+        f"suite (see docs/envs.md), choose one of the suites: {', '.join(SUITES)}"
+    )
 
 
 def _choose(kind: str, value: object, allowed: Iterable[str]) -> ValueError:
@@ -106,7 +73,7 @@ class NoiseSpec(BaseModel):
     `NoiseSpec(name="perlin", kind="perlin")`.
 
     :param name: the label of the arm (letters, digits, `_ . + -`)
-    :param kind: a kind of `perlin_rl.noise.NOISE_KINDS` or "gsde"
+    :param kind: an exploration of `perlin_rl.noise.EXPLORATIONS` (a noise kind or "gsde")
     :param noise_kwargs: parameters of the noise process, e.g. `{"k_speed": 0.1}`
     """
 
@@ -135,23 +102,16 @@ class NoiseSpec(BaseModel):
     @field_validator("kind")
     @classmethod
     def _check_kind(cls, kind: str) -> str:
-        if kind not in noise_kinds():
-            raise _choose("noise", kind, noise_kinds())
+        from perlin_rl.noise import check_exploration
+
+        check_exploration(kind)
         return kind
 
     @model_validator(mode="after")
     def _check_noise_kwargs(self) -> NoiseSpec:
-        if self.kind == GSDE:
-            for key in self.noise_kwargs:
-                if key not in GSDE_KWARGS:
-                    raise _choose("noise_kwargs key of gsde", key, GSDE_KWARGS)
-            return self
-        from perlin_rl.noise import make_noise
+        from perlin_rl.noise import check_exploration
 
-        try:
-            make_noise(self.kind, shape=(1, 1), seed=0, **self.noise_kwargs)
-        except TypeError as error:
-            raise ValueError(f"bad noise_kwargs of {self.kind!r}: {error}") from None
+        check_exploration(self.kind, self.noise_kwargs)
         return self
 
 
@@ -180,6 +140,24 @@ class RunSettings(BaseModel):
     normalize: bool | None = None
     save_model: bool = False
     samples: str = "total"
+
+    @field_validator("timesteps", "eval_every", mode="before")
+    @classmethod
+    def _integral(cls, value: Any) -> Any:
+        # 1e5 (a float on the command line, a string in YAML 1.1) is a whole number of steps.
+        if isinstance(value, str):
+            try:
+                value = float(value.replace("_", ""))
+            except ValueError:
+                return value
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        return value
+
+    @model_validator(mode="after")
+    def _check_ppo_ranges(self) -> RunSettings:
+        check_ppo_ranges(self.algo_kwargs, self.n_envs)
+        return self
 
     @field_validator("algo_kwargs")
     @classmethod
@@ -222,6 +200,13 @@ class RunConfig(RunSettings):
     def _check_env(cls, env: str) -> str:
         check_env(env)
         return env
+
+    @model_validator(mode="after")
+    def _check_policy_for_noise(self) -> RunConfig:
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        check_policy_kwargs(self.noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
+        return self
 
     @property
     def suite(self) -> str:
@@ -322,6 +307,10 @@ class SweepConfig(RunSettings):
         names = [noise.name for noise in self.noises]
         if len(set(names)) != len(names):
             raise ValueError(f"noise names must be distinct, got {names}")
+        from perlin_rl.sb3.policies import check_policy_kwargs
+
+        for noise in self.noises:
+            check_policy_kwargs(noise.kind, self.algo_kwargs.get("policy_kwargs") or {})
         return self
 
     def all_envs(self) -> list[str]:

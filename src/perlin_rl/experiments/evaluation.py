@@ -12,66 +12,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv, sync_envs_normalization
 
 from perlin_rl.experiments.store import EvalRecord
-
-# Finite differences from an action to its jerk (appendix B.1).
-_DIFFERENCES = {"acceleration": 1, "velocity": 2}
-
-
-class JerkMeter:
-    """Mean squared jerk of the actions of several envs, fed one step at a time.
-
-    Jerks are never taken across an episode boundary. The squared jerk is averaged over action
-    dimensions, pooled over the steps of each env, then averaged over envs, as
-    `perlin_rl.metrics.mean_squared_jerk` does on one episode (dt = 1 step).
-
-    :param n_envs: number of envs
-    :param actions_are: "acceleration" (one difference) or "velocity" (two)
-    """
-
-    def __init__(self, n_envs: int, actions_are: str) -> None:
-        if actions_are not in _DIFFERENCES:
-            raise ValueError(
-                f"unknown actions_are {actions_are!r}; choose one of: {', '.join(_DIFFERENCES)}"
-            )
-        self.n_envs = n_envs
-        self.order = _DIFFERENCES[actions_are]
-        self._window: list[np.ndarray] = []
-        self._length = np.zeros(n_envs, dtype=np.int64)
-        self._sum = np.zeros(n_envs)
-        self._count = np.zeros(n_envs, dtype=np.int64)
-
-    def update(
-        self, actions: np.ndarray, dones: np.ndarray, active: np.ndarray | None = None
-    ) -> None:
-        """Add one step's executed actions.
-
-        :param actions: shape (n_envs, ...)
-        :param dones: shape (n_envs,), True where the step ended the episode
-        :param active: shape (n_envs,), False for envs whose steps must not count
-        """
-        current = np.asarray(actions, dtype=np.float64).reshape(self.n_envs, -1)
-        self._window = [*self._window[-self.order :], current]
-        self._length += 1
-        if len(self._window) == self.order + 1:
-            jerk = np.diff(np.stack(self._window), n=self.order, axis=0)[0]
-            valid = self._length > self.order
-            if active is not None:
-                valid &= active
-            self._sum += np.where(valid, np.mean(jerk**2, axis=1), 0.0)
-            self._count += valid
-        self._length[np.asarray(dones, dtype=bool)] = 0
-
-    def clear(self) -> None:
-        """Forget the jerks so far; episodes in progress keep counting their steps."""
-        self._sum[:] = 0.0
-        self._count[:] = 0
-
-    def value(self) -> float | None:
-        """Return the MSJ averaged over envs that have a jerk, None if none has."""
-        has = self._count > 0
-        if not has.any():
-            return None
-        return float(np.mean(self._sum[has] / self._count[has]))
+from perlin_rl.metrics import JerkMeter
+from perlin_rl.sb3.callbacks import MSJ_KEY, STD_KEY, exploration_std
 
 
 def _mean(values: list[float]) -> float | None:
@@ -128,19 +70,32 @@ class EvaluationCallback(BaseCallback):
     An evaluation runs `episodes` episodes with the deterministic policy (return, success)
     and as many with the noisy one (return, MSJ of its executed actions), on the eval envs,
     whose observation normalisation is synced from the training envs first. There is one at
-    the start, one each `eval_every` steps and one at the end. Each rollout adds a "train"
-    record: the returns and successes of the training episodes that ended in it and the MSJ
-    of its executed actions.
+    the start, one each `eval_every` steps before `timesteps`, and one at the end: training
+    stops at the first rollout boundary at or past `timesteps`, and a scheduled evaluation
+    that falls in that last stretch is the final one, so a curve ends in one point. Each
+    rollout adds a "train" record: the returns and successes of the training episodes that
+    ended in it and the MSJ of its executed actions (also logged as `rollout/action_msj`,
+    beside `rollout/policy_std`).
 
     :param eval_env: the evaluation envs (a VecNormalize with `training=False` and
         `norm_reward=False` when the training envs normalise)
     :param eval_every: steps between evaluations (> 0)
     :param episodes: episodes per evaluation and policy (> 0)
     :param actions_are: "acceleration" or "velocity", for the MSJ
+    :param timesteps: the training budget `learn` was given (None: no budget, evaluate on
+        schedule until the end)
     """
 
-    def __init__(self, eval_env: VecEnv, eval_every: int, episodes: int, actions_are: str) -> None:
+    def __init__(
+        self,
+        eval_env: VecEnv,
+        eval_every: int,
+        episodes: int,
+        actions_are: str,
+        timesteps: int | None = None,
+    ) -> None:
         super().__init__()
+        self.timesteps = timesteps
         self.eval_env = eval_env
         self.eval_every = eval_every
         self.episodes = episodes
@@ -189,11 +144,18 @@ class EvaluationCallback(BaseCallback):
                 self._episode_returns.append(float(info["episode"]["r"]))
             if "is_success" in info:
                 self._episode_successes.append(bool(info["is_success"]))
-        if self.num_timesteps >= self._next_eval:
+        before_end = self.timesteps is None or self.num_timesteps < self.timesteps
+        if self.num_timesteps >= self._next_eval and before_end:
             self._evaluate()
         return True
 
     def _on_rollout_end(self) -> None:
+        msj = self._meter.value()
+        if msj is not None:
+            self.logger.record(MSJ_KEY, msj)
+        std = exploration_std(self.model)
+        if std is not None:
+            self.logger.record(STD_KEY, std)
         self.records.append(
             EvalRecord(
                 timestep=self.num_timesteps,
@@ -202,7 +164,7 @@ class EvaluationCallback(BaseCallback):
                 return_std=_std(self._episode_returns),
                 stochastic_return_mean=None,
                 success_rate=_mean([float(s) for s in self._episode_successes]),
-                msj=self._meter.value(),
+                msj=msj,
                 episodes=len(self._episode_returns),
             )
         )
