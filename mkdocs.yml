@@ -60,6 +60,7 @@ nav:
       - Stable-Baselines3 and the RL Zoo: sb3.md
       - Environments and presets: envs.md
       - Sweeps and reports: harness.md
+      - JAX noises and the many-seed trainer: jax.md
   - Examples: examples.md
   - Results:
       - What we reproduced: results.md
@@ -70,4 +71,5 @@ nav:
       - perlin_rl.sb3: api/sb3.md
       - perlin_rl.envs: api/envs.md
       - perlin_rl.experiments: api/experiments.md
+      - perlin_rl.jax: api/jax.md
       - perlin_rl.zoo: api/zoo.md

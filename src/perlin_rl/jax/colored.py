@@ -22,9 +22,9 @@ from perlin_rl.noise.colored import DEFAULT_SEQ_LEN, colorednoise_variance
 class ColoredState(NamedTuple):
     """The state of colored noise.
 
-    :param key: the PRNG key of the next sequences
-    :param sequences: float32 (n_envs, seq_len, n_dims), each env's current sequence
-    :param steps: int32 (n_envs,), the next step in each sequence
+    :ivar key: the PRNG key of the next sequences
+    :ivar sequences: float32 (n_envs, seq_len, n_dims), each env's current sequence
+    :ivar steps: int32 (n_envs,), the next step in each sequence
     """
 
     key: jax.Array

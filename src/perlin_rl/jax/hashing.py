@@ -21,8 +21,8 @@ _MASK16 = 0xFFFF
 class U64(NamedTuple):
     """Unsigned 64-bit integers as two uint32 arrays of one shape (a pytree: vmap splits both).
 
-    :param hi: the upper 32 bits
-    :param lo: the lower 32 bits
+    :ivar hi: the upper 32 bits
+    :ivar lo: the lower 32 bits
     """
 
     hi: jax.Array

@@ -19,8 +19,8 @@ from perlin_rl.noise.base import check_positive
 class OUState(NamedTuple):
     """The state of OU noise.
 
-    :param key: the PRNG key of the next increments
-    :param x: float32 (n_envs, n_dims), the current value
+    :ivar key: the PRNG key of the next increments
+    :ivar x: float32 (n_envs, n_dims), the current value
     """
 
     key: jax.Array

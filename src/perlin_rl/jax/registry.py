@@ -58,8 +58,8 @@ def make_jax_noise(kind: str, n_dims: int, **kwargs: Any) -> JaxNoise:
 class SwitchState(NamedTuple):
     """The state of every branch, and the branch that this lane uses.
 
-    :param index: int32 scalar, the branch
-    :param branches: the states of all branches
+    :ivar index: int32 scalar, the branch
+    :ivar branches: the states of all branches
     """
 
     index: jax.Array

@@ -30,9 +30,9 @@ from perlin_rl.noise.perlin_process import (
 class SeededState(NamedTuple):
     """The state of a seeded noise: everything its next values depend on.
 
-    :param key: the PRNG key that draws the next episode seeds
-    :param seeds: the episode seeds, shape (n_envs, n_seeds)
-    :param steps: int32 (n_envs,), the next step of each env's episode
+    :ivar key: the PRNG key that draws the next episode seeds
+    :ivar seeds: the episode seeds, shape (n_envs, n_seeds)
+    :ivar steps: int32 (n_envs,), the next step of each env's episode
     """
 
     key: jax.Array

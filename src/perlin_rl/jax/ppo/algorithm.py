@@ -34,14 +34,14 @@ class TrainStats(NamedTuple):
 
     Differences between two evaluations give the numbers of the period between them.
 
-    :param episode_return: (n_envs,) raw return of each env's episode so far
-    :param last_action: (n_envs, d) the previous executed action
-    :param has_last: (n_envs,) whether the previous action is of the same episode
-    :param episodes: the number of ended episodes
-    :param return_sum: the sum of their returns
-    :param successes: how many ended with `is_success`
-    :param jerk_sum: the sum of squared jerks (mean over action dimensions) of executed actions
-    :param jerk_count: the number of jerks summed
+    :ivar episode_return: (n_envs,) raw return of each env's episode so far
+    :ivar last_action: (n_envs, d) the previous executed action
+    :ivar has_last: (n_envs,) whether the previous action is of the same episode
+    :ivar episodes: the number of ended episodes
+    :ivar return_sum: the sum of their returns
+    :ivar successes: how many ended with `is_success`
+    :ivar jerk_sum: the sum of squared jerks (mean over action dimensions) of executed actions
+    :ivar jerk_count: the number of jerks summed
     """
 
     episode_return: jax.Array
@@ -61,10 +61,10 @@ def _zero() -> jax.Array:
 class NoisyPPO(PPO):
     """PPO whose Gaussian policy draws eps from a `NoiseSwitch` instead of i.i.d. normals.
 
-    :param noise: the noises the lanes choose from (index given to `train_lane`)
-    :param norm_obs: normalise observations as VecNormalize
-    :param norm_reward: normalise rewards as VecNormalize
-    :param eval_episodes: episodes per evaluation, deterministic and noisy each
+    :ivar noise: the noises the lanes choose from (index given to `train_lane`)
+    :ivar norm_obs: normalise observations as VecNormalize
+    :ivar norm_reward: normalise rewards as VecNormalize
+    :ivar eval_episodes: episodes per evaluation, deterministic and noisy each
     """
 
     noise: NoiseSwitch = struct.field(pytree_node=False, default=None)

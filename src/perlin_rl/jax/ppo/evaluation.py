@@ -18,17 +18,17 @@ from perlin_rl.jax.ppo.normalisation import normalize_obs
 class Evaluation(NamedTuple):
     """One evaluation of a lane (scalars; stacked over evaluations and lanes by the trainer).
 
-    :param timestep: environment steps of training so far
-    :param return_mean: mean return of the deterministic policy
-    :param return_std: std of those returns
-    :param stochastic_return_mean: mean return of the noisy policy
-    :param success_rate: fraction of deterministic episodes with `is_success`
-    :param msj: mean squared jerk of the noisy policy's executed actions
-    :param train_episodes: training episodes ended so far (a running total)
-    :param train_return_sum: the sum of their returns
-    :param train_successes: how many of them succeeded
-    :param train_jerk_sum: the sum of squared jerks of the executed training actions
-    :param train_jerk_count: the number of those jerks
+    :ivar timestep: environment steps of training so far
+    :ivar return_mean: mean return of the deterministic policy
+    :ivar return_std: std of those returns
+    :ivar stochastic_return_mean: mean return of the noisy policy
+    :ivar success_rate: fraction of deterministic episodes with `is_success`
+    :ivar msj: mean squared jerk of the noisy policy's executed actions
+    :ivar train_episodes: training episodes ended so far (a running total)
+    :ivar train_return_sum: the sum of their returns
+    :ivar train_successes: how many of them succeeded
+    :ivar train_jerk_sum: the sum of squared jerks of the executed training actions
+    :ivar train_jerk_count: the number of those jerks
     """
 
     timestep: jax.Array

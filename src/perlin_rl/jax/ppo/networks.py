@@ -23,9 +23,9 @@ def _mlp(x: jax.Array, hidden: tuple[int, ...]) -> jax.Array:
 class Actor(nn.Module):
     """The Gaussian policy's mean and log std.
 
-    :param action_dim: the number of action dimensions
-    :param hidden: the hidden layer widths (the paper's 64, 64)
-    :param log_std_init: the initial log std (log of table 1's initial std 1.0)
+    :ivar action_dim: the number of action dimensions
+    :ivar hidden: the hidden layer widths (the paper's 64, 64)
+    :ivar log_std_init: the initial log std (log of table 1's initial std 1.0)
     """
 
     action_dim: int
@@ -47,7 +47,7 @@ class Actor(nn.Module):
 class Critic(nn.Module):
     """The state value.
 
-    :param hidden: the hidden layer widths
+    :ivar hidden: the hidden layer widths
     """
 
     hidden: tuple[int, ...] = (64, 64)

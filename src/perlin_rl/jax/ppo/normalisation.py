@@ -20,9 +20,9 @@ EPSILON = 1e-8
 class NormState(NamedTuple):
     """The statistics of VecNormalize.
 
-    :param obs: running mean/var of observations
-    :param ret: running mean/var of the discounted returns
-    :param returns: (n_envs,), each env's discounted return so far
+    :ivar obs: running mean/var of observations
+    :ivar ret: running mean/var of the discounted returns
+    :ivar returns: (n_envs,), each env's discounted return so far
     """
 
     obs: RMSState
