@@ -11,7 +11,7 @@ import hashlib
 import importlib
 import json
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -21,6 +21,7 @@ from perlin_rl.experiments.ppo_arguments import (
     policy_arguments,
     ppo_arguments,
 )
+from perlin_rl.noise.choices import choice_error
 
 _NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
 
@@ -59,10 +60,6 @@ def check_env(env_id: str) -> None:
         f"unknown env {env_id!r}{hint}; use a gymnasium id, 'module:EnvId', or an env of a "
         f"suite (see docs/envs.md), choose one of the suites: {', '.join(SUITES)}"
     )
-
-
-def _choose(kind: str, value: object, allowed: Iterable[str]) -> ValueError:
-    return ValueError(f"unknown {kind} {value!r}; choose one of: {', '.join(allowed)}")
 
 
 class NoiseSpec(BaseModel):
@@ -164,13 +161,13 @@ class RunSettings(BaseModel):
     def _check_algo_kwargs(cls, algo_kwargs: dict[str, Any]) -> dict[str, Any]:
         for key in algo_kwargs:
             if key not in ppo_arguments():
-                raise _choose("PPO argument", key, ppo_arguments())
+                raise choice_error("PPO argument", key, ppo_arguments())
         policy_kwargs = algo_kwargs.get("policy_kwargs") or {}
         if not isinstance(policy_kwargs, Mapping):
             raise ValueError(f"policy_kwargs must be a mapping, got {policy_kwargs!r}")
         for key in policy_kwargs:
             if key not in policy_arguments():
-                raise _choose("policy argument", key, policy_arguments())
+                raise choice_error("policy argument", key, policy_arguments())
         return algo_kwargs
 
     @field_validator("samples")
@@ -179,7 +176,7 @@ class RunSettings(BaseModel):
         from perlin_rl.envs.presets import SAMPLE_READINGS
 
         if samples not in SAMPLE_READINGS:
-            raise _choose("samples reading", samples, SAMPLE_READINGS)
+            raise choice_error("samples reading", samples, SAMPLE_READINGS)
         return samples
 
 
@@ -290,7 +287,7 @@ class SweepConfig(RunSettings):
 
         for suite in suites:
             if suite not in SUITES:
-                raise _choose("suite", suite, SUITES)
+                raise choice_error("suite", suite, SUITES)
         return suites
 
     @field_validator("envs")

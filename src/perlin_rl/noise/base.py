@@ -13,6 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.perlin import check_seed
 
 # "episode": reset() starts the envs named afresh (a new episode, new randomness).
@@ -28,9 +29,7 @@ def check_restart(restart: object) -> str:
     :param restart: the candidate mode
     :return: the mode
     """
-    if restart not in RESTART_MODES:
-        raise ValueError(f"unknown restart {restart!r}; choose one of: {', '.join(RESTART_MODES)}")
-    return str(restart)
+    return check_choice("restart", restart, RESTART_MODES)
 
 
 def check_shape(shape: object) -> tuple[int, ...]:

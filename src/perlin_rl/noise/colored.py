@@ -18,6 +18,7 @@ from perlin_rl.noise.base import (
     check_int_at_least,
     check_restart,
 )
+from perlin_rl.noise.choices import check_choice
 
 DEFAULT_SEQ_LEN = 1000
 # The published code's sequence length: one sequence of 2^14 steps per env and dimension.
@@ -89,11 +90,7 @@ class ColoredNoise(NoiseProcess):
         self._beta = float(beta)
         self._seq_len = check_int_at_least(seq_len, "seq_len", 2)
         self._restart = check_restart(restart)
-        if variance not in VARIANCES:
-            raise ValueError(
-                f"unknown variance {variance!r}; choose one of: {', '.join(VARIANCES)}"
-            )
-        self._variance = str(variance)
+        self._variance = check_choice("variance", variance, VARIANCES)
         self._sequences = np.empty((self._seq_len, self._n_envs, self._n_dims), dtype=np.float32)
         self._steps = np.zeros(self._n_envs, dtype=np.int64)
         self._all_envs = np.arange(self._n_envs)

@@ -9,6 +9,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.hashing import chain, seed_key, unit_angle
 from perlin_rl.noise.perlin import smoothstep
 
@@ -28,9 +29,7 @@ def check_field(field: object) -> str:
     :param field: the candidate field name
     :return: the field name
     """
-    if field not in FIELDS:
-        raise ValueError(f"unknown field {field!r}; choose one of: {', '.join(FIELDS)}")
-    return str(field)
+    return check_choice("field", field, FIELDS)
 
 
 def quintic_fade(t: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.fields import PAPER_FIELD
 from perlin_rl.noise.lines import line_fraction, line_values
 
@@ -285,10 +286,7 @@ def get_normalizer(method: str, y_frac: float, field: str = PAPER_FIELD) -> Norm
     :param field: the Perlin field, one of `perlin_rl.noise.fields.FIELDS`
     :return: the normaliser
     """
-    if method not in NORMALIZE_METHODS:
-        raise ValueError(
-            f"unknown normalize {method!r}; choose one of: {', '.join(NORMALIZE_METHODS)}"
-        )
+    check_choice("normalize", method, NORMALIZE_METHODS)
     if method == "constant":
         return PolyNormalizer((1.0 / PUBLISHED_DIVISOR,))
     shipped = _shipped()

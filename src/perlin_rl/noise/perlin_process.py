@@ -13,6 +13,7 @@ import numpy as np
 
 from perlin_rl.noise.base import DEFAULT_RESTART, check_positive, check_restart
 from perlin_rl.noise.block import BlockNoise
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.fields import PAPER_FIELD, check_field
 from perlin_rl.noise.lines import line_fraction, line_values
 from perlin_rl.noise.normalize import NORMALIZE_METHODS, Normalizer, get_normalizer
@@ -34,11 +35,7 @@ def check_normalize(normalize: object) -> str:
     :param normalize: the candidate method name
     :return: the method name
     """
-    if normalize not in NORMALIZE_METHODS:
-        raise ValueError(
-            f"unknown normalize {normalize!r}; choose one of: {', '.join(NORMALIZE_METHODS)}"
-        )
-    return str(normalize)
+    return check_choice("normalize", normalize, NORMALIZE_METHODS)
 
 
 def check_k_speed(k_speed: object, name: str = "k_speed") -> float:
@@ -99,8 +96,7 @@ class PerlinLineNoise(BlockNoise):
         self._normalize = check_normalize(normalize)
         self._field = check_field(field)
         self._restart = check_restart(restart)
-        if lines not in LINE_MODES:
-            raise ValueError(f"unknown lines {lines!r}; choose one of: {', '.join(LINE_MODES)}")
+        check_choice("lines", lines, LINE_MODES)
         if lines == "shared" and self._restart != "never":
             raise ValueError(
                 f"lines='shared' needs restart='never', got restart={restart!r}: a reset of one "

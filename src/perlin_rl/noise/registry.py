@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from perlin_rl.noise.base import NoiseProcess
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.noise.compositions import DirtyPerlinNoise, HarmonicPerlinNoise
 from perlin_rl.noise.ou import OUNoise
@@ -86,8 +87,7 @@ def check_exploration(
 
 
 def _check_kind(kind: str, kinds: tuple[str, ...]) -> None:
-    if kind not in kinds:
-        raise ValueError(f"unknown noise {kind!r}; choose one of: {', '.join(kinds)}")
+    check_choice("noise", kind, kinds)
 
 
 def _check_names(kind: str, kwargs: Mapping[str, Any], kinds: tuple[str, ...]) -> None:

@@ -12,6 +12,7 @@ from stable_baselines3.common.distributions import (
 )
 from torch import nn
 
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.sb3.streams import NoiseStreams
 
 # How a noisy policy parameterises its std: "sb3" as SB3 does for the algorithm (PPO, A2C,
@@ -29,9 +30,7 @@ def check_std(std: object) -> str:
     :param std: the candidate name
     :return: the name
     """
-    if std not in STD_PARAMETERISATIONS:
-        raise ValueError(f"unknown std {std!r}; choose one of: {', '.join(STD_PARAMETERISATIONS)}")
-    return str(std)
+    return check_choice("std", std, STD_PARAMETERISATIONS)
 
 
 class SoftplusStd(nn.Module):

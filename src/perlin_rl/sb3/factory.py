@@ -15,6 +15,7 @@ from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.common.vec_env import VecEnv
 
 from perlin_rl.noise import GSDE, NoiseProcess, check_exploration, make_noise
+from perlin_rl.noise.choices import check_choice
 from perlin_rl.sb3.action_noise import ProcessActionNoise
 from perlin_rl.sb3.policies import NoisyActorCriticPolicy, NoisySACPolicy, check_box_action_space
 
@@ -60,8 +61,7 @@ def make_model(
     :param algo_kwargs: any other keyword argument of the algorithm (n_steps, policy_kwargs, ...)
     :return: the model, ready for ``learn``
     """
-    if algo not in ALGOS:
-        raise ValueError(f"unknown algo {algo!r}; choose one of: {', '.join(ALGOS)}")
+    check_choice("algo", algo, ALGOS)
     for owned in ("policy", "use_sde", "sde_sample_freq", "action_noise"):
         if owned in algo_kwargs:
             raise ValueError(
