@@ -86,7 +86,9 @@ def test_white_is_iid_standard_normal() -> None:
 def test_bad_parameters_are_rejected_with_the_allowed_ones() -> None:
     with pytest.raises(ValueError, match="choose one of"):
         make_jax_noise("perlinn", 2)
-    with pytest.raises(ValueError, match="it accepts: k_speed, k_offset, normalize"):
+    with pytest.raises(
+        ValueError, match="does not take 'beta'; choose one of: k_speed, k_offset, normalize"
+    ):
         make_jax_noise("perlin", 2, beta=1.0)
     with pytest.raises(ValueError, match="k_speed must not be an integer"):
         make_jax_noise("perlin", 2, k_speed=1.0)

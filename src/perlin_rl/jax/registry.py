@@ -16,7 +16,7 @@ from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.jax.ou import OUNoise
 from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
-from perlin_rl.noise.registry import noise_params
+from perlin_rl.noise.registry import _check_names
 
 _CLASSES: dict[str, type[JaxNoise]] = {
     cls.kind: cls
@@ -43,15 +43,7 @@ def make_jax_noise(kind: str, n_dims: int, **kwargs: Any) -> JaxNoise:
     :param kwargs: the parameters of that kind (see `perlin_rl.noise.noise_params(kind)`)
     :return: the noise
     """
-    if kind not in _CLASSES:
-        raise ValueError(f"unknown noise {kind!r}; choose one of: {', '.join(JAX_NOISE_KINDS)}")
-    allowed = noise_params(kind)
-    unknown = [name for name in kwargs if name not in allowed]
-    if unknown:
-        accepted = ", ".join(allowed) if allowed else "none"
-        raise ValueError(
-            f"noise {kind!r} does not take {', '.join(map(repr, unknown))}; it accepts: {accepted}"
-        )
+    _check_names(kind, kwargs, JAX_NOISE_KINDS)
     return _CLASSES[kind](n_dims, **kwargs)
 
 
