@@ -2,9 +2,11 @@ import json
 import re
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from perlin_rl.experiments.report import write_report
+from perlin_rl.experiments.report_tables import final_scores
 from perlin_rl.experiments.store import EvalRecord, ResultsStore
 from perlin_rl.metrics.statistics import iqm
 
@@ -201,3 +203,39 @@ def test_the_report_leaves_no_file_beside_the_store(report):
         "report.md",
         "results.sqlite",
     ]
+
+
+def test_solve_rates_count_both_readings_above_gymnasiums_threshold(report):
+    text = report.read_text()
+    assert "## Solve rates" in text
+    section = text.split("## Solve rates", 1)[1].split("\n## ", 1)[0]
+    # MountainCar's threshold is 90; the fake finals (46 to 68) and training returns (1) are below.
+    env = "mountaincar/MountainCarContinuous-v0"
+    for noise in NOISES:
+        assert (
+            f"| {env} | {noise} | 90 | 0/3 0.00 [0.00, 0.56] | 0/3 0.00 [0.00, 0.56] |" in section
+        )
+    assert "dmc/a" not in section  # no gymnasium threshold, no row
+
+
+def test_training_return_is_the_mean_of_the_last_100_episodes():
+    records = pd.DataFrame(
+        {
+            "run_id": ["r"] * 4,
+            "env": ["e"] * 4,
+            "suite": ["s"] * 4,
+            "noise": ["n"] * 4,
+            "seed": [0] * 4,
+            "kind": ["eval", "train", "train", "train"],
+            "timestep": [300, 100, 200, 300],
+            "return_mean": [5.0, -50.0, 10.0, 40.0],
+            "success_rate": [None] * 4,
+            "stochastic_return_mean": [4.0, None, None, None],
+            "msj": [None, 0.1, 0.2, 0.3],
+            "episodes": [5, 70, 60, 60],
+        }
+    )
+    (row,) = final_scores(records).itertuples()
+    # The last two train records hold 120 >= 100 episodes; the first is outside the window.
+    assert row.final_train_return == pytest.approx((10.0 * 60 + 40.0 * 60) / 120)
+    assert row.final_return == 5.0

@@ -3,7 +3,14 @@ import pytest
 from rliable import metrics
 from scipy import stats
 
-from perlin_rl.metrics.statistics import iqm, iqm_ci, iqm_curve_ci, mean_se, normalize_to_best
+from perlin_rl.metrics.statistics import (
+    iqm,
+    iqm_ci,
+    iqm_curve_ci,
+    mean_se,
+    normalize_to_best,
+    solve_rate_ci,
+)
 
 
 def test_iqm_is_the_mean_of_the_middle_half_as_rliable_computes_it():
@@ -78,3 +85,16 @@ def test_mean_and_standard_error():
     mean, se = mean_se(np.array([[1.0, 2.0, 3.0], [4.0, np.nan, np.nan]]), axis=1)
     assert mean == pytest.approx([2.0, 4.0])
     assert se == pytest.approx([1.0 / np.sqrt(3), 0.0])
+
+
+def test_solve_rate_has_wilsons_interval():
+    rate, low, high = solve_rate_ci(0, 3)
+    assert (rate, low) == (0.0, 0.0)
+    assert high == pytest.approx(1.96**2 / (3 + 1.96**2), abs=1e-3)  # Wilson's bound at 0 of n
+    rate, low, high = solve_rate_ci(10, 10)
+    assert (rate, high) == (1.0, 1.0)
+    assert low == pytest.approx(10 / (10 + 1.96**2), abs=1e-3)
+    rate, low, high = solve_rate_ci(7, 10)
+    assert low < 0.7 < high
+    with pytest.raises(ValueError, match="need 0 <= solved <= runs and runs > 0, got 4 of 3"):
+        solve_rate_ci(4, 3)

@@ -26,6 +26,7 @@ from perlin_rl.experiments.report_tables import (
     final_scores,
     load_results,
     normalized_scores,
+    solve_rates,
     training_successes,
 )
 from perlin_rl.experiments.store import ResultsStore, utc_now
@@ -104,8 +105,10 @@ def _results_sections(
         "## Per environment",
         "",
         "Final return: the deterministic policy's mean evaluation return at the last evaluation."
-        " Success: the success rate there. MSJ: the mean squared jerk of the executed actions of"
-        f" the training rollouts. IQM over runs, [95% stratified-bootstrap CI] ({reps} reps).",
+        " Training return: the mean return of the last 100 noisy training episodes (SB3's"
+        " `ep_rew_mean`). Success: the deterministic success rate at the last evaluation. MSJ:"
+        " the mean squared jerk of the executed actions of the training rollouts. IQM over"
+        f" runs, [95% stratified-bootstrap CI] ({reps} reps).",
         "",
     ]
     for suite, envs in suites.items():
@@ -119,11 +122,12 @@ def _results_sections(
                         noise,
                         str(metrics["return"].runs),
                         str(metrics["return"]),
+                        str(metrics["train_return"]),
                         str(metrics["success"]),
                         str(metrics["msj"]),
                     ]
                 )
-        header = ["env", "noise", "runs", "final return", "success", "MSJ"]
+        header = ["env", "noise", "runs", "final return", "training return", "success", "MSJ"]
         lines += [*_markdown_table(header, rows), ""]
         for page, page_envs in enumerate(pages(envs), start=1):
             curve = f"curves_{_slug(suite)}_{page}.png"
@@ -136,9 +140,40 @@ def _results_sections(
                 f"![mean squared jerk, {suite} {page}]({FIGURES_DIR}/{msj})",
                 "",
             ]
+    lines += _solve_rates_section(solve_rates(scores, noises))
     lines += _training_successes_section(training_successes(records, scores, noises))
     lines += _normalized_section(table, noises, suites, figures)
     return lines
+
+
+def _solve_rates_section(rates: pd.DataFrame) -> list[str]:
+    if rates.empty:
+        return []
+    lines = [
+        "## Solve rates",
+        "",
+        "Runs whose final return is above the env's gymnasium `reward_threshold`, read both"
+        " ways: the deterministic evaluation and the noisy training episodes (see above)."
+        " Fraction [Wilson 95% CI].",
+        "",
+    ]
+    rows = [
+        [
+            str(row.env),
+            str(row.noise),
+            f"{row.threshold:g}",
+            f"{row.solved_eval}/{row.runs} {_rate(row.eval_ci)}",
+            f"{row.solved_train}/{row.runs} {_rate(row.train_ci)}",
+        ]
+        for row in rates.itertuples()
+    ]
+    header = ["env", "noise", "threshold", "solved (evaluation)", "solved (training episodes)"]
+    return [*lines, *_markdown_table(header, rows), ""]
+
+
+def _rate(interval: tuple[float, float, float]) -> str:
+    rate, low, high = interval
+    return f"{rate:.2f} [{low:.2f}, {high:.2f}]"
 
 
 def _training_successes_section(successes: pd.DataFrame) -> list[str]:

@@ -13,7 +13,10 @@ import numpy as np
 import pandas as pd
 
 from perlin_rl.experiments.store import ResultsStore
-from perlin_rl.metrics.statistics import iqm_ci, normalize_to_best
+from perlin_rl.metrics.statistics import iqm_ci, normalize_to_best, solve_rate_ci
+
+# SB3's `ep_rew_mean` averages the returns of the last 100 training episodes.
+TRAINING_EPISODES_WINDOW = 100
 
 
 @dataclass(frozen=True)
@@ -40,7 +43,8 @@ class Estimate:
 
 
 _NAN = Estimate(math.nan, math.nan, math.nan, 0)
-# env -> noise -> metric ("return", "success", "msj") -> its estimate, as `env_table` builds it.
+# env -> noise -> metric ("return", "train_return", "success", "msj") -> its estimate, as
+# `env_table` builds it.
 EnvTable: TypeAlias = dict[str, dict[str, dict[str, Estimate]]]
 
 
@@ -62,19 +66,94 @@ def final_scores(records: pd.DataFrame) -> pd.DataFrame:
     """One row per run: its last evaluation and the mean MSJ of its training rollouts.
 
     :param records: the records of `load_results`
+    The two readings of "achieved episodic reward": `final_return` is the deterministic
+    policy's evaluation return, `final_train_return` the return of the noisy training episodes
+    as SB3's `ep_rew_mean` reports it (the last `TRAINING_EPISODES_WINDOW` episodes, or all
+    there are).
+
     :return: columns run_id, env, suite, noise, seed, timestep, final_return, final_success,
-        final_stochastic_return, eval_msj, train_msj
+        final_stochastic_return, final_train_return, eval_msj, train_msj
     """
     evals = records[records["kind"] == "eval"].sort_values("timestep")
     last = evals.groupby("run_id").tail(1).set_index("run_id")
-    train_msj = records[records["kind"] == "train"].groupby("run_id")["msj"].mean()
+    train = records[records["kind"] == "train"]
+    train_msj = train.groupby("run_id")["msj"].mean()
     frame = last[["env", "suite", "noise", "seed", "timestep"]].copy()
     frame["final_return"] = last["return_mean"]
     frame["final_success"] = last["success_rate"]
     frame["final_stochastic_return"] = last["stochastic_return_mean"]
+    frame["final_train_return"] = _last_episodes_return(train).reindex(frame.index)
     frame["eval_msj"] = last["msj"]
     frame["train_msj"] = train_msj.reindex(frame.index)
     return frame.reset_index()
+
+
+def _last_episodes_return(train: pd.DataFrame) -> pd.Series:
+    """Per run, the mean return of its last training episodes, weighted by the episodes.
+
+    Records are taken from the end of training until they hold `TRAINING_EPISODES_WINDOW`
+    episodes (the record that crosses it included), the window of SB3's `ep_rew_mean`.
+    """
+    ended = train[(train["episodes"] > 0) & train["return_mean"].notna()]
+    ended = ended.sort_values("timestep", ascending=False)
+    before = ended.groupby("run_id")["episodes"].cumsum() - ended["episodes"]
+    window = ended[before < TRAINING_EPISODES_WINDOW]
+    weighted = (window["return_mean"] * window["episodes"]).groupby(window["run_id"]).sum()
+    return weighted / window.groupby("run_id")["episodes"].sum()
+
+
+def solve_threshold(env_id: str) -> float | None:
+    """Return the return above which gymnasium counts the env as solved, None if it sets none.
+
+    :param env_id: an env id of the store, ``"<suite>/<task>"`` or a gymnasium id
+    """
+    import gymnasium
+
+    _, _, task = env_id.rpartition("/")
+    for candidate in (env_id, task):
+        try:
+            threshold = gymnasium.spec(candidate).reward_threshold
+        except gymnasium.error.Error:
+            continue
+        return None if threshold is None else float(threshold)
+    return None
+
+
+def solve_rates(scores: pd.DataFrame, noises: list[str]) -> pd.DataFrame:
+    """How many runs of each env and noise ended above the env's solve threshold.
+
+    Both readings of the final return count: the deterministic evaluation and the training
+    episodes (see `final_scores`). Envs without a threshold are left out.
+
+    :param scores: the rows of `final_scores`
+    :param noises: the noise order
+    :return: one row per env and noise with columns env, noise, threshold, runs, solved_eval,
+        solved_train and their Wilson 95% intervals (rate, low, high) as eval_ci, train_ci
+    """
+    rows = []
+    for env, group in scores.groupby("env", sort=False):
+        threshold = solve_threshold(str(env))
+        if threshold is None:
+            continue
+        for noise in noises:
+            runs = group[group["noise"] == noise]
+            if runs.empty:
+                continue
+            solved_eval = int((runs["final_return"] > threshold).sum())
+            solved_train = int((runs["final_train_return"] > threshold).sum())
+            rows.append(
+                {
+                    "env": env,
+                    "noise": noise,
+                    "threshold": threshold,
+                    "runs": len(runs),
+                    "solved_eval": solved_eval,
+                    "solved_train": solved_train,
+                    "eval_ci": solve_rate_ci(solved_eval, len(runs)),
+                    "train_ci": solve_rate_ci(solved_train, len(runs)),
+                }
+            )
+    return pd.DataFrame(rows)
 
 
 def training_successes(
@@ -140,7 +219,7 @@ def env_table(scores: pd.DataFrame, noises: list[str], reps: int, seed: int) -> 
     :param noises: the noise order
     :param reps: bootstrap replications
     :param seed: the bootstrap seed
-    :return: env -> noise -> metric ("return", "success", "msj") -> estimate
+    :return: env -> noise -> metric ("return", "train_return", "success", "msj") -> estimate
     """
     table: EnvTable = {}
     for env, group in scores.groupby("env", sort=False):
@@ -151,6 +230,7 @@ def env_table(scores: pd.DataFrame, noises: list[str], reps: int, seed: int) -> 
                 continue
             table[env][noise] = {
                 "return": _estimate(rows["final_return"], reps, seed),
+                "train_return": _estimate(rows["final_train_return"], reps, seed),
                 "success": _estimate(rows["final_success"], reps, seed),
                 "msj": _estimate(rows["train_msj"], reps, seed),
             }

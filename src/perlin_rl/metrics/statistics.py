@@ -146,6 +146,25 @@ def mean_se(values: np.ndarray, axis: int = -1) -> tuple[np.ndarray, np.ndarray]
     return mean, se
 
 
+def solve_rate_ci(solved: int, runs: int, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Return the fraction of runs that solved a task, with its Wilson score interval.
+
+    Wilson's interval, not the bootstrap: with a handful of runs and all or none solved, a
+    bootstrap interval collapses to a point, Wilson's does not.
+
+    :param solved: the number of runs that solved it
+    :param runs: the number of runs (> 0)
+    :param confidence: the confidence level of the interval
+    :return: (rate, low, high)
+    """
+    from scipy.stats import binomtest
+
+    if runs <= 0 or not 0 <= solved <= runs:
+        raise ValueError(f"need 0 <= solved <= runs and runs > 0, got {solved} of {runs}")
+    interval = binomtest(solved, runs).proportion_ci(confidence, method="wilson")
+    return solved / runs, float(interval.low), float(interval.high)
+
+
 def _as_runs_by_tasks(scores: np.ndarray) -> np.ndarray:
     scores = np.asarray(scores, dtype=float)
     if scores.ndim == 1:
