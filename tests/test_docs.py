@@ -139,4 +139,29 @@ def test_python_snippets_run(page: Path, tmp_path: Path, monkeypatch: pytest.Mon
         monkeypatch.setattr(cls, "learn", short_learn(cls.learn))
     namespace: dict[str, Any] = {"__name__": "__snippet__"}
     for block in blocks:  # one namespace per page, in order, as a reader runs them
-        exec(compile(block, f"{page.name} snippet", "exec"), namespace)
+        if "perlin_rl.jax.ppo" in block:
+            run_in_fresh_interpreter(block, page, tmp_path)
+        else:
+            exec(compile(block, f"{page.name} snippet", "exec"), namespace)
+
+
+# XLA's CPU runtime (jaxlib 0.10.2) was seen to hang, every thread idle, in the first
+# block_until_ready of a many-seed program compiled in a process that had already run the other
+# JAX programs of the test suite, while the same program ran in 20-40 s in a fresh interpreter.
+# A JAX training snippet is therefore run as a reader runs it, in an interpreter of its own,
+# with a bound that turns a hang into a failure.
+JAX_SNIPPET_TIMEOUT = 600
+
+
+def run_in_fresh_interpreter(block: str, page: Path, cwd: Path) -> None:
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", block],
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            timeout=JAX_SNIPPET_TIMEOUT,
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{page.name}: a JAX snippet ran over {JAX_SNIPPET_TIMEOUT} s")
+    assert done.returncode == 0, f"{page.name} snippet failed:\n{done.stderr[-3000:]}"
