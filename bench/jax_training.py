@@ -22,6 +22,7 @@ import stable_baselines3
 import torch as th
 from stable_baselines3.common.logger import Logger
 
+from machine_info import cpu_name
 from perlin_rl.envs import make_env, preset
 from perlin_rl.envs.presets import noise_kwargs
 from perlin_rl.jax.ppo.trainer import train_many
@@ -47,15 +48,8 @@ def sb3_rate(seed: int, rollouts: int) -> tuple[float, float]:
 
 def machine() -> str:
     """Return one line naming the CPU, the cores and the library versions."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as info:
-            names = [line.split(":", 1)[1].strip() for line in info if "model name" in line]
-        cpu = names[0] if names else cpu
-    except OSError:
-        pass
     return (
-        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"{cpu_name()}, Python {platform.python_version()}, "
         f"jax {jax.__version__} ({jax.devices()[0].platform}), torch {th.__version__}, "
         f"SB3 {stable_baselines3.__version__}"
     )

@@ -27,6 +27,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import VecNormalize
 
+from machine_info import cpu_name
 from perlin_rl.sb3 import make_model
 
 ENVS = ("MountainCarContinuous-v0", "HalfCheetah-v5")
@@ -133,15 +134,8 @@ def forward_costs(
 
 def machine() -> str:
     """Return one line naming the CPU, the cores and the library versions."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as info:
-            names = [line.split(":", 1)[1].strip() for line in info if "model name" in line]
-        cpu = names[0] if names else cpu
-    except OSError:
-        pass
     return (
-        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, torch {th.__version__}"
+        f"{cpu_name()}, Python {platform.python_version()}, torch {th.__version__}"
         f" ({th.get_num_threads()} thread), SB3 {stable_baselines3.__version__}"
     )
 
