@@ -145,12 +145,9 @@ def test_python_snippets_run(page: Path, tmp_path: Path, monkeypatch: pytest.Mon
             exec(compile(block, f"{page.name} snippet", "exec"), namespace)
 
 
-# XLA's CPU runtime (jaxlib 0.10.2) hangs now and then, every thread idle, in the first
-# block_until_ready of the snippets' 20-lane programs (seen 4 times in 7 runs, in the suite's
-# process and in a fresh interpreter alike; docs/jax.md), never so far with the 4 lanes of
-# tests/jax. A JAX training snippet therefore runs as a reader runs it, in an interpreter of its
-# own, on 2 seeds (as the SB3 snippets' learn is cut short), with a bound that turns a hang into
-# a failure.
+# A JAX training snippet runs as a reader runs it, in an interpreter of its own, on 2 seeds (as
+# the SB3 snippets' learn is cut short), with a bound that turns a hang into a failure: XLA's CPU
+# runtime once hung in these programs (LAPACK's batched QR in the network init, docs/jax.md).
 JAX_SNIPPET_TIMEOUT = 600
 JAX_SNIPPET_SEEDS = re.compile(r"seeds=range\(\d+\)")
 

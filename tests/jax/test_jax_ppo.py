@@ -8,7 +8,7 @@ from perlin_rl.experiments.jax_engine import lane_records, run_jax_sweep
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.jax.ppo.evaluation import Evaluation
-from perlin_rl.jax.ppo.trainer import ppo_settings
+from perlin_rl.jax.ppo.trainer import LanePart, lane_width, ppo_settings, train_many
 
 ENV = "MountainCarContinuous-v0"
 
@@ -87,3 +87,62 @@ def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: P
     assert write_report(tmp_path, reps=50).is_file()
     # A resumed sweep has nothing left to do.
     assert run_jax_sweep(config, tmp_path).complete == 4
+
+
+@pytest.mark.parametrize(
+    ("n_noises", "n_lanes", "max_lanes", "width"),
+    [(2, 100, 50, 50), (3, 300, 50, 48), (5, 20, 50, 20), (7, 70, 4, 4), (2, 4, 3, 2)],
+)
+def test_calls_hold_whole_seeds_where_they_fit(
+    n_noises: int, n_lanes: int, max_lanes: int, width: int
+) -> None:
+    assert lane_width(n_noises, n_lanes, max_lanes) == width
+
+
+def test_a_lane_width_below_one_is_refused() -> None:
+    with pytest.raises(ValueError, match="max_lanes must be at least 1, got 0"):
+        lane_width(2, 4, 0)
+
+
+def test_an_interrupted_engine_keeps_the_calls_that_ended(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import perlin_rl.jax.ppo.trainer as trainer
+
+    def first_call_then_interrupt(*args: object, on_part: LanePart, **kwargs: object) -> None:
+        arrays = {name: np.zeros((2, 2)) for name in Evaluation._fields}
+        arrays["timestep"][:] = [0, 2048]
+        on_part([(0, 0), (1, 0)], Evaluation(**arrays))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(trainer, "train_many", first_call_then_interrupt)
+    config = SweepConfig(envs=[ENV], noises=["perlin", "white"], seeds=2, timesteps=2048)
+    with pytest.raises(KeyboardInterrupt):
+        run_jax_sweep(config, tmp_path)
+    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
+        status = {(run["noise"], run["seed"]): run["status"] for run in store.runs()}
+    assert status == {
+        ("perlin", 0): "complete",
+        ("white", 0): "complete",
+        ("perlin", 1): "running",
+        ("white", 1): "running",
+    }
+
+
+@pytest.mark.slow
+def test_calls_of_fewer_lanes_give_the_same_numbers() -> None:
+    parts: list[list[tuple[int, int]]] = []
+    kwargs = {"timesteps": 2048, "eval_every": 2048, "eval_episodes": 1}
+    whole = train_many(ENV, ["perlin", "white"], [3, 4], **kwargs)
+    split = train_many(
+        ENV,
+        ["perlin", "white"],
+        [3, 4],
+        max_lanes=3,
+        on_part=lambda lanes, _: parts.append(lanes),
+        **kwargs,
+    )
+    # Two calls of one seed each (3 lanes hold one whole seed of two noises), seed by seed.
+    assert parts == [[(0, 0), (1, 0)], [(0, 1), (1, 1)]]
+    for got, want in zip(split.evaluations, whole.evaluations, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-4)

@@ -7,8 +7,9 @@ It plans into the same results store as the SB3 backends and writes the same rec
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -121,33 +122,50 @@ def run_jax_sweep(config: SweepConfig, out: str | Path) -> SweepSummary:
         store.set_meta({"engine": ENGINE})
         total = len(store.runs())
         for env in dict.fromkeys(run.env for run in todo):
-            runs = [run for run in todo if run.env == env]
-            names = list(dict.fromkeys(run.noise.name for run in runs))
-            specs = {run.noise.name: run for run in runs}
-            seeds = sorted({run.seed for run in runs})
-            for run in runs:
-                store.start(run.run_id)
-            start = time.perf_counter()
-            result = train_many(
-                env,
-                [specs[name].noise.kind for name in names],
-                seeds,
-                config.timesteps,
-                eval_every=config.eval_every,
-                eval_episodes=config.eval_episodes,
-                suite=runs[0].suite,
-                samples=config.samples,
-                n_envs=config.n_envs,
-                noise_params=[specs[name].resolved_noise_kwargs() for name in names],
-                normalize=config.normalize,
-            )
-            wall = (time.perf_counter() - start) / (len(names) * len(seeds))
-            for run in runs:
-                records = lane_records(
-                    result.evaluations,
-                    names.index(run.noise.name),
-                    seeds.index(run.seed),
-                    config.eval_episodes,
-                )
-                store.complete(run.run_id, records, wall)
+            _train_env(train_many, store, config, [run for run in todo if run.env == env])
         return _summary(store, total, {}, interrupted=False)
+
+
+def _train_env(
+    train_many: Callable[..., object],
+    store: ResultsStore,
+    config: SweepConfig,
+    runs: Sequence[RunConfig],
+) -> None:
+    """Train the runs of one env in one program, completing each call's runs as it ends.
+
+    Every noise of the runs trains on every seed of them; a (noise, seed) that is not one of
+    the runs (it was complete before) is trained and not written again.
+    """
+    names = list(dict.fromkeys(run.noise.name for run in runs))
+    specs = {run.noise.name: run for run in runs}
+    seeds = sorted({run.seed for run in runs})
+    run_ids = {(run.noise.name, run.seed): run.run_id for run in runs}
+    for run in runs:
+        store.start(run.run_id)
+    last = time.perf_counter()
+
+    def keep(lanes: Sequence[tuple[int, int]], evaluations: Any) -> None:
+        nonlocal last
+        now = time.perf_counter()
+        wall, last = (now - last) / len(lanes), now
+        for lane, (noise, seed) in enumerate(lanes):
+            run_id = run_ids.get((names[noise], seeds[seed]))
+            if run_id is not None:
+                one = type(evaluations)(*(x[lane][None, None] for x in evaluations))
+                store.complete(run_id, lane_records(one, 0, 0, config.eval_episodes), wall)
+
+    train_many(
+        runs[0].env,
+        [specs[name].noise.kind for name in names],
+        seeds,
+        config.timesteps,
+        eval_every=config.eval_every,
+        eval_episodes=config.eval_episodes,
+        suite=runs[0].suite,
+        samples=config.samples,
+        n_envs=config.n_envs,
+        noise_params=[specs[name].resolved_noise_kwargs() for name in names],
+        normalize=config.normalize,
+        on_part=keep,
+    )

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -147,10 +147,29 @@ def build_algorithm(
     return algo.replace(eval_callback=evaluate), {**settings, "eval_freq": eval_freq}
 
 
-# XLA's CPU runtime (jaxlib 0.10.2) hung, with every thread idle, on this program vmapped over
-# 100 lanes on the 2-core machine, while 40 and 64 lanes ran: larger lane counts run as several
-# calls of one compiled program of at most this many lanes.
+# Lanes per call of the compiled program: a call's results are kept as soon as it ends, and its
+# memory stays bounded (each lane holds its rollout, 4 x 2048 steps under the per_env reading).
 MAX_LANES = 50
+
+
+LanePart = Callable[[Sequence[tuple[int, int]], Evaluation], None]
+"""A callback of `train_many`: (noise index, seed index) of each lane of one call, and those
+lanes' evaluations as numpy arrays (n_lanes, n_evals)."""
+
+
+def lane_width(n_noises: int, n_lanes: int, max_lanes: int) -> int:
+    """Return the lanes per call: whole seeds (all noises of a seed in one call) where they fit.
+
+    :param n_noises: noises per seed
+    :param n_lanes: all lanes to train
+    :param max_lanes: the most lanes per call
+    """
+    if max_lanes < 1:
+        raise ValueError(f"max_lanes must be at least 1, got {max_lanes}")
+    width = min(max_lanes, n_lanes)
+    if n_noises <= width:
+        width -= width % n_noises
+    return width
 
 
 def train_many(
@@ -160,9 +179,14 @@ def train_many(
     timesteps: int,
     eval_every: int = 10_000,
     max_lanes: int = MAX_LANES,
+    on_part: LanePart | None = None,
     **kwargs: Any,
 ) -> ManyRuns:
     """Train one agent per (noise, seed): the lanes vmapped in one jitted program.
+
+    Lanes run seed by seed (every noise of a seed side by side), at most `max_lanes` per call
+    of the compiled program; `on_part` sees each call's lanes as soon as it ends, so a caller
+    can keep what is done if a later call is interrupted.
 
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
     :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`)
@@ -172,17 +196,18 @@ def train_many(
     :param eval_every: steps between evaluations
     :param max_lanes: lanes per call of the compiled program; more lanes run as several calls
         of the same program (the last one padded)
+    :param on_part: called after each call with its lanes and their evaluations
     :param kwargs: further arguments of `build_algorithm`
     :return: the evaluations of every lane, and the compile and run times
     """
     algo, settings = build_algorithm(env_id, noises, timesteps, eval_every, **kwargs)
-    n_lanes = len(noises) * len(seeds)
+    lanes = [(n, s) for s in range(len(seeds)) for n in range(len(noises))]
     seed_keys = np.stack([np.asarray(jax.random.key_data(jax.random.key(int(s)))) for s in seeds])
-    keys = np.tile(seed_keys, (len(noises), 1))
-    index = np.repeat(np.arange(len(noises), dtype=np.int32), len(seeds))
-    width = min(max_lanes, n_lanes)
-    calls = math.ceil(n_lanes / width)
-    pad = calls * width - n_lanes
+    keys = seed_keys[[s for _, s in lanes]]
+    index = np.array([n for n, _ in lanes], dtype=np.int32)
+    width = lane_width(len(noises), len(lanes), max_lanes)
+    calls = math.ceil(len(lanes) / width)
+    pad = calls * width - len(lanes)
     keys = np.concatenate([keys, np.repeat(keys[-1:], pad, axis=0)])
     index = np.concatenate([index, np.repeat(index[-1:], pad)])
 
@@ -192,20 +217,19 @@ def train_many(
     start = time.perf_counter()
     compiled = jax.jit(jax.vmap(lane)).lower(keys[:width], index[:width]).compile()
     compiled_at, cpu = time.perf_counter(), time.process_time()
-    parts = [
-        jax.block_until_ready(
-            compiled(keys[c * width : (c + 1) * width], index[c * width :][:width])
-        )
-        for c in range(calls)
-    ]
+    parts = []
+    for c in range(calls):
+        part = slice(c * width, (c + 1) * width)
+        out = jax.block_until_ready(compiled(keys[part], index[part]))
+        done = lanes[part]
+        parts.append(Evaluation(*(np.asarray(x)[: len(done)] for x in out)))
+        if on_part is not None:
+            on_part(done, parts[-1])
     finished, cpu = time.perf_counter(), time.process_time() - cpu
+    by_lane = Evaluation(*(np.concatenate(field) for field in zip(*parts, strict=True)))
+    order = np.argsort([n * len(seeds) + s for n, s in lanes])
     shape = (len(noises), len(seeds))
-    evaluations = Evaluation(
-        *(
-            np.concatenate([np.asarray(part[f]) for part in parts])[:n_lanes].reshape(*shape, -1)
-            for f in range(len(Evaluation._fields))
-        )
-    )
+    evaluations = Evaluation(*(x[order].reshape(*shape, -1) for x in by_lane))
     n_evals = math.ceil(algo.total_timesteps / algo.eval_freq)
     return ManyRuns(
         tuple(noises),
