@@ -75,7 +75,7 @@ def lane_records(
 
 def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
     from perlin_rl.jax import JAX_NOISE_KINDS
-    from perlin_rl.jax.envs.mountain_car import JAX_ENV_IDS
+    from perlin_rl.jax.envs import JAX_ENV_IDS
 
     if config.algo_kwargs:
         raise ValueError(

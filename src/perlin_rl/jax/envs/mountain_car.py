@@ -15,7 +15,6 @@ from gymnax.environments.classic_control.continuous_mountain_car import (
     EnvParams,
     EnvState,
 )
-from gymnax.environments.environment import Environment
 
 
 class MountainCarContinuous(ContinuousMountainCar):
@@ -49,19 +48,3 @@ class MountainCarContinuous(ContinuousMountainCar):
         reward = -0.1 * action**2 + 100.0 * terminated
         state = EnvState(position=position, velocity=velocity, time=state.time + 1)
         return self.get_obs(state), state, reward, terminated, {"is_success": terminated}
-
-
-_ENVS: dict[str, type[Environment]] = {"MountainCarContinuous-v0": MountainCarContinuous}
-
-JAX_ENV_IDS: tuple[str, ...] = tuple(_ENVS)
-
-
-def make_jax_env(env_id: str) -> tuple[Environment, EnvParams]:
-    """Return a JAX env and its default parameters by its gymnasium id.
-
-    :param env_id: one of JAX_ENV_IDS
-    """
-    if env_id not in _ENVS:
-        raise ValueError(f"no JAX version of env {env_id!r}; choose one of: {', '.join(_ENVS)}")
-    env = _ENVS[env_id]()
-    return env, env.default_params

@@ -1,0 +1,46 @@
+"""The JAX envs by gymnasium id: `make_jax_env` and `JAX_ENV_IDS`.
+
+The maze's module (which compiles the Point's MuJoCo model) is imported only when asked for.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from gymnax.environments.environment import Environment, EnvParams
+
+
+def _mountain_car() -> Environment:
+    from perlin_rl.jax.envs.mountain_car import MountainCarContinuous
+
+    return MountainCarContinuous()
+
+
+def _point_maze(random_goal: bool) -> Callable[[], Environment]:
+    def make() -> Environment:
+        from perlin_rl.jax.envs.point_maze import PointMaze
+
+        return PointMaze(random_goal=random_goal)
+
+    return make
+
+
+_ENVS: dict[str, Callable[[], Environment]] = {
+    "MountainCarContinuous-v0": _mountain_car,
+    "PerlinRL/MazeStatic-v1": _point_maze(random_goal=False),
+    "PerlinRL/MazeRandomGoal-v1": _point_maze(random_goal=True),
+}
+
+JAX_ENV_IDS: tuple[str, ...] = tuple(_ENVS)
+"""The gymnasium ids that have a JAX version."""
+
+
+def make_jax_env(env_id: str) -> tuple[Environment, EnvParams]:
+    """Return a JAX env and its default parameters by its gymnasium id.
+
+    :param env_id: one of JAX_ENV_IDS
+    """
+    if env_id not in _ENVS:
+        raise ValueError(f"no JAX version of env {env_id!r}; choose one of: {', '.join(_ENVS)}")
+    env = _ENVS[env_id]()
+    return env, env.default_params

@@ -1,0 +1,294 @@
+"""The JAX v1 mazes against the MuJoCo env (`PerlinRL/MazeStatic-v1`, `MazeRandomGoal-v1`).
+
+The JAX step is MuJoCo's physics with no contact acting (docs/jax.md), so whole episodes are
+compared with the gymnasium env whose MuJoCo contacts are switched off, and single steps from
+the real env's state with the real env wherever its contacts did not act.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+
+import perlin_rl.envs  # noqa: F401  (registers the gymnasium ids)
+from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL
+from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE
+from perlin_rl.experiments.config import SweepConfig
+from perlin_rl.experiments.jax_engine import _check
+from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
+from perlin_rl.jax.ppo.trainer import train_many
+
+MAZES = ("PerlinRL/MazeStatic-v1", "PerlinRL/MazeRandomGoal-v1")
+# Free-running float32 against float64 over a whole episode: coordinates up to 30 carry a
+# rounding of 2e-6 per operation, and some ten operations a step add up over 1000 steps
+# (measured: at most 1.1e-3 on these sequences); a single step from the same state stays
+# within a few ulp of the largest entry (velocities up to 10).
+EPISODE_ATOL = 3e-3
+STEP_ATOL = 1e-4
+
+
+@functools.cache
+def jitted(env_id: str) -> tuple[Any, Any, Callable, Callable]:
+    """The JAX env, its params and its jitted step and reset, compiled once per id."""
+    env, params = make_jax_env(env_id)
+    return env, params, jax.jit(env.step), jax.jit(env.reset)
+
+
+def mujoco_env(env_id: str, contacts: bool) -> gym.Env:
+    env = gym.make(env_id)
+    if not contacts:
+        env.unwrapped.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    return env
+
+
+def synced_state(env_id: str, reference: gym.Env, key: int) -> Any:
+    """The JAX state of the MuJoCo env's current state (and goal)."""
+    _, params, _, reset = jitted(env_id)
+    _, state = reset(jax.random.key(key), params)
+    ref = reference.unwrapped
+    return state.replace(
+        qpos=jnp.asarray(ref.data.qpos, jnp.float32),
+        qvel=jnp.asarray(ref.data.qvel, jnp.float32),
+        goal=jnp.asarray(ref.goals[0][:2], jnp.float32),
+        time=ref.t,
+    )
+
+
+def count_bounces(reference: gym.Env) -> list[int]:
+    """Count the manual collision's bounces of a MuJoCo env (a counter in a list)."""
+    collider = reference.unwrapped.collider
+    resolve = collider.resolve
+    count = [0]
+
+    def counting(old: np.ndarray, new: np.ndarray, restitution: float) -> np.ndarray | None:
+        out = resolve(old, new, restitution)
+        count[0] += out is not None
+        return out
+
+    collider.resolve = counting
+    return count
+
+
+def wall_seeking_action(rng: np.random.Generator, t: int) -> np.ndarray:
+    """Full-speed runs (into walls) alternating with random actions, some outside the box."""
+    if (t // 40) % 2 == 0:
+        return np.array([1.2, rng.uniform(-0.05, 0.05)], np.float32)
+    return (rng.uniform(-1.3, 1.3, 2) * [1.0, 0.3]).astype(np.float32)
+
+
+@pytest.mark.parametrize("env_id", MAZES)
+@pytest.mark.parametrize("seed", [0, 2])
+def test_whole_episodes_equal_mujoco_without_contacts(env_id: str, seed: int) -> None:
+    _, params, step, _ = jitted(env_id)
+    reference = mujoco_env(env_id, contacts=False)
+    reference.reset(seed=seed)
+    bounces = count_bounces(reference)
+    state = synced_state(env_id, reference, seed)
+    rng = np.random.default_rng(seed)
+    for t in range(1000):
+        action = wall_seeking_action(rng, t)
+        obs, reward, terminated, truncated, info = reference.step(action)
+        _, state, got_reward, got_term, got_trunc, got_info = step(
+            jax.random.key(t), state, jnp.asarray(action), params
+        )
+        final = np.asarray(got_info["final_observation"])
+        np.testing.assert_allclose(final, obs, rtol=0, atol=EPISODE_ATOL)
+        assert float(got_reward) == pytest.approx(reward, abs=1e-7)
+        assert (bool(got_term), bool(got_trunc)) == (terminated, truncated)
+        assert bool(got_info["is_success"]) == info["is_success"]
+        if terminated or truncated:
+            break
+    assert truncated and t == 999
+    assert bounces[0] > 100
+
+
+@pytest.mark.parametrize("env_id", MAZES)
+def test_single_steps_equal_real_mujoco_where_its_contacts_do_not_act(env_id: str) -> None:
+    _, params, step, _ = jitted(env_id)
+    real, free = mujoco_env(env_id, contacts=True), mujoco_env(env_id, contacts=False)
+    real.reset(seed=5)
+    free.reset(seed=5)
+    free.unwrapped.goals = real.unwrapped.goals
+    rng = np.random.default_rng(5)
+    agree = 0
+    for t in range(600):
+        action = wall_seeking_action(rng, t)
+        r, f = real.unwrapped, free.unwrapped
+        f.set_state(r.data.qpos.copy(), r.data.qvel.copy())
+        f.t = r.t
+        state = synced_state(env_id, real, t)
+        obs = real.step(action)[0]
+        free_obs = free.step(action)[0]
+        got = np.asarray(
+            step(jax.random.key(t), state, jnp.asarray(action), params)[-1]["final_observation"]
+        )
+        # The JAX step is MuJoCo's without contacts from any state the real env reaches
+        # (velocities up to the clip of 10, which only contacts produce) ...
+        np.testing.assert_allclose(got, free_obs, rtol=0, atol=STEP_ATOL)
+        if np.abs(obs - free_obs).max() <= 1e-12:
+            # ... and so the real env's wherever its contacts did not act.
+            np.testing.assert_allclose(got, obs, rtol=0, atol=STEP_ATOL)
+            agree += 1
+    assert agree > 100
+
+
+def path_to(corner: str) -> list[np.ndarray]:
+    """The cell centres (world x, y) of a shortest path from the start to a corner."""
+    (sr, sc), goal = START_CELL, CORNERS[corner]
+    previous = {START_CELL: START_CELL}
+    queue = deque([START_CELL])
+    while queue:
+        cell = queue.popleft()
+        for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            nxt = (cell[0] + dr, cell[1] + dc)
+            if LAYOUT[nxt[0]][nxt[1]] != "#" and nxt not in previous:
+                previous[nxt] = cell
+                queue.append(nxt)
+    cells = [goal]
+    while cells[-1] != START_CELL:
+        cells.append(previous[cells[-1]])
+    return [np.array([(c - sc) * CELL_SIZE, (sr - r) * CELL_SIZE]) for r, c in reversed(cells)]
+
+
+def drive(obs: np.ndarray, waypoint: np.ndarray) -> np.ndarray:
+    """Turn towards the waypoint, then move forward to it."""
+    to = waypoint - obs[:2]
+    turn = (np.arctan2(to[1], to[0]) - obs[2] + np.pi) % (2 * np.pi) - np.pi
+    forward = min(1.0, float(np.hypot(*to))) if abs(turn) < 0.25 else 0.0
+    return np.array([forward, np.clip(turn, -0.25, 0.25)], np.float32)
+
+
+@pytest.mark.parametrize("env_id", MAZES)
+def test_driving_to_the_goal_terminates_with_success(env_id: str) -> None:
+    _, params, step, _ = jitted(env_id)
+    reference = mujoco_env(env_id, contacts=False)
+    obs, info = reference.reset(seed=1)
+    waypoints = path_to(info["goal"])
+    state = synced_state(env_id, reference, 1)
+    for t in range(300):
+        while len(waypoints) > 1 and np.hypot(*(waypoints[0] - obs[:2])) < 0.3:
+            waypoints.pop(0)
+        action = drive(obs, waypoints[0])
+        obs, reward, terminated, _, info = reference.step(action)
+        _, state, got_reward, got_term, _, got_info = step(
+            jax.random.key(t), state, jnp.asarray(action), params
+        )
+        assert bool(got_term) == terminated
+        if terminated:
+            break
+    assert terminated and info["is_success"] and bool(got_info["is_success"])
+    assert float(got_reward) == reward == 1.0
+
+
+@pytest.mark.parametrize("env_id", MAZES)
+def test_reset_follows_mujoco_mazes_reset_law(env_id: str) -> None:
+    env, params, _, _ = jitted(env_id)
+    n = 4000
+    obs, state = jax.vmap(env.reset, in_axes=(0, None))(
+        jax.random.split(jax.random.key(0), n), params
+    )
+    qpos, qvel = np.asarray(state.qpos, np.float64), np.asarray(state.qvel, np.float64)
+    # qpos uniform in +-0.1 (sd 0.1/sqrt(3)), qvel normal with sd 0.1: means within 4 standard
+    # errors, standard deviations within 4 of theirs (sd / sqrt(2n) for the normal, about
+    # sd * 0.9 / sqrt(n) for the uniform: its kurtosis is 1.8).
+    assert np.all(np.abs(qpos) <= 0.1) and np.all(np.abs(qpos).max(0) > 0.099)
+    uniform_sd = 0.1 / np.sqrt(3)
+    assert np.all(np.abs(qpos.mean(0)) < 4 * uniform_sd / np.sqrt(n))
+    assert np.all(np.abs(qpos.std(0) - uniform_sd) < 4 * 0.9 * uniform_sd / np.sqrt(n))
+    assert np.all(np.abs(qvel.mean(0)) < 4 * 0.1 / np.sqrt(n))
+    assert np.all(np.abs(qvel.std(0) - 0.1) < 4 * 0.1 / np.sqrt(2 * n))
+    goals = {tuple(g) for g in np.asarray(state.goal).tolist()}
+    gym_goals = {
+        tuple(g.tolist())
+        for t in mujoco_env(env_id, True).unwrapped.corner_tasks.values()
+        for g in (t.goal_positions(CELL_SIZE)[0],)
+    }
+    assert goals == gym_goals
+    if env_id.endswith("RandomGoal-v1"):
+        # Each of the three corners with probability 1/3: within 4 standard errors.
+        _, counts = np.unique(np.asarray(state.goal), axis=0, return_counts=True)
+        assert np.all(np.abs(counts / n - 1 / 3) < 4 * np.sqrt(2 / 9 / n))
+        np.testing.assert_array_equal(np.asarray(obs[:, 7:]), np.asarray(state.goal))
+    reference = mujoco_env(env_id, True)
+    assert obs.shape[1:] == reference.observation_space.shape
+    assert env.action_space(params).shape == reference.action_space.shape
+    np.testing.assert_array_equal(
+        np.asarray(env.action_space(params).low), reference.action_space.low
+    )
+    space = env.observation_space(params)
+    np.testing.assert_allclose(np.asarray(space.low), reference.observation_space.low, rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(space.high), reference.observation_space.high, rtol=1e-6)
+
+
+def test_jit_and_vmap_over_many_envs() -> None:
+    env, params, _, _ = jitted(MAZES[1])
+    n = 64
+    keys = jax.random.split(jax.random.key(3), n)
+    _, state = jax.vmap(env.reset, in_axes=(0, None))(keys, params)
+
+    @jax.jit
+    def rollout(state: Any, key: jax.Array) -> tuple[Any, jax.Array]:
+        def one(carry: Any, k: jax.Array) -> tuple[Any, jax.Array]:
+            actions = jax.random.uniform(k, (n, 2), minval=-1.0, maxval=1.0)
+            keys = jax.random.split(k, n)
+            obs, carry, *_ = jax.vmap(env.step, in_axes=(0, 0, 0, None))(
+                keys, carry, actions, params
+            )
+            return carry, obs
+
+        return jax.lax.scan(one, state, jax.random.split(key, 50))
+
+    state, obs = rollout(state, jax.random.key(4))
+    assert obs.shape == (50, n, 9)
+    assert np.isfinite(np.asarray(obs)).all()
+    space = env.observation_space(params)
+    xy = np.asarray(obs[..., :2])
+    assert np.all(xy >= np.asarray(space.low[:2])) and np.all(xy <= np.asarray(space.high[:2]))
+    assert np.all(np.asarray(state.time) == 50)
+
+
+def test_unknown_id_is_rejected() -> None:
+    assert set(MAZES) <= set(JAX_ENV_IDS)
+    with pytest.raises(
+        ValueError,
+        match=r"'PerlinRL/MazeStatic-v0'.*PerlinRL/MazeStatic-v1, PerlinRL/MazeRandomGoal-v1",
+    ):
+        make_jax_env("PerlinRL/MazeStatic-v0")
+
+
+def test_the_jax_engine_accepts_the_mazes() -> None:
+    config = SweepConfig(envs=list(MAZES), noises=["perlin", "white"], seeds=2)
+    _check(config.runs(), config)
+
+
+@pytest.mark.slow
+def test_train_many_on_the_maze_is_finite_and_seeded() -> None:
+    # Seeds 0, 1 and 0 again: a lane depends only on its own seed, so lanes 0 and 2 agree.
+    runs = train_many(
+        "PerlinRL/MazeStatic-v1",
+        ["perlin", "white"],
+        [0, 1, 0],
+        timesteps=4096,
+        eval_every=2048,
+        eval_episodes=2,
+        n_envs=1,
+    )
+    returns = np.asarray(runs.evaluations.return_mean)
+    assert returns.shape == (2, 3, 3)
+    for field in runs.evaluations:
+        values = np.asarray(field)
+        assert values.shape == (2, 3, 3)
+        assert np.isfinite(values[..., 1:]).all() or field is runs.evaluations.msj
+        np.testing.assert_array_equal(values[:, 0], values[:, 2])
+    assert not np.array_equal(returns[:, 0], returns[:, 1])
+    # Sparse reward: an episode returns -0.0001 per step up to 1000 steps, plus 1 on success.
+    assert np.all((returns >= -0.1 - 1e-6) & (returns <= 1.0))
