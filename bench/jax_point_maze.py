@@ -116,8 +116,8 @@ def departure(policy: Callable, episodes: int) -> dict[str, float]:
             f.set_state(r.data.qpos.copy(), r.data.qvel.copy())
             f.t = r.t
             state = template.replace(
-                qpos=jnp.asarray(r.data.qpos, jnp.float32),
-                qvel=jnp.asarray(r.data.qvel, jnp.float32),
+                qpos=jnp.asarray(r.data.qpos.copy(), jnp.float32),
+                qvel=jnp.asarray(r.data.qvel.copy(), jnp.float32),
                 goal=jnp.asarray(r.goals[0][:2], jnp.float32),
                 time=r.t,
             )

@@ -28,18 +28,21 @@ from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
 from perlin_rl.jax.ppo.trainer import train_many
 
 MAZES = ("PerlinRL/MazeStatic-v1", "PerlinRL/MazeRandomGoal-v1")
-# Free-running float32 against float64 over a whole episode: coordinates up to 30 carry a
-# rounding of 2e-6 per operation, and some ten operations a step add up over 1000 steps
-# (measured: at most 1.1e-3 on these sequences); a single step from the same state stays
-# within a few ulp of the largest entry (velocities up to 10).
-EPISODE_ATOL = 3e-3
+# Whole episodes run in float64 (the env under jax.enable_x64): the same arithmetic as MuJoCo's
+# but XLA's sin and cos, a few ulp from libm's (measured: 1.8e-14 at most over 8 seeds x 1000
+# steps). In float32 (the trainer's), free-running episodes drift apart by rounding (about 3e-4
+# after 500 steps) until a bounce decides otherwise (2 of 8 wall-seeking episodes), so float32 is
+# compared one step at a time from the same state: within a few float32 ulp of the largest entry
+# (velocities up to 10).
+EPISODE_ATOL = 1e-10
 STEP_ATOL = 1e-4
 
 
 @functools.cache
-def jitted(env_id: str) -> tuple[Any, Any, Callable, Callable]:
-    """The JAX env, its params and its jitted step and reset, compiled once per id."""
-    env, params = make_jax_env(env_id)
+def jitted(env_id: str, x64: bool = False) -> tuple[Any, Any, Callable, Callable]:
+    """The JAX env, its params and its jitted step and reset, compiled once per id and dtype."""
+    with jax.enable_x64(x64):
+        env, params = make_jax_env(env_id)
     return env, params, jax.jit(env.step), jax.jit(env.reset)
 
 
@@ -50,15 +53,16 @@ def mujoco_env(env_id: str, contacts: bool) -> gym.Env:
     return env
 
 
-def synced_state(env_id: str, reference: gym.Env, key: int) -> Any:
+def synced_state(env_id: str, reference: gym.Env, key: int, x64: bool = False) -> Any:
     """The JAX state of the MuJoCo env's current state (and goal)."""
-    _, params, _, reset = jitted(env_id)
+    _, params, _, reset = jitted(env_id, x64)
     _, state = reset(jax.random.key(key), params)
     ref = reference.unwrapped
     return state.replace(
-        qpos=jnp.asarray(ref.data.qpos, jnp.float32),
-        qvel=jnp.asarray(ref.data.qvel, jnp.float32),
-        goal=jnp.asarray(ref.goals[0][:2], jnp.float32),
+        # Copies: a float64 array may be shared with MuJoCo's, which its next step overwrites.
+        qpos=jnp.asarray(ref.data.qpos.copy(), dtype=float),
+        qvel=jnp.asarray(ref.data.qvel.copy(), dtype=float),
+        goal=jnp.asarray(ref.goals[0][:2].copy(), dtype=float),
         time=ref.t,
     )
 
@@ -86,29 +90,31 @@ def wall_seeking_action(rng: np.random.Generator, t: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("env_id", MAZES)
-@pytest.mark.parametrize("seed", [0, 2])
+@pytest.mark.parametrize("seed", [0, 4])
 def test_whole_episodes_equal_mujoco_without_contacts(env_id: str, seed: int) -> None:
-    _, params, step, _ = jitted(env_id)
     reference = mujoco_env(env_id, contacts=False)
     reference.reset(seed=seed)
     bounces = count_bounces(reference)
-    state = synced_state(env_id, reference, seed)
     rng = np.random.default_rng(seed)
-    for t in range(1000):
-        action = wall_seeking_action(rng, t)
-        obs, reward, terminated, truncated, info = reference.step(action)
-        _, state, got_reward, got_term, got_trunc, got_info = step(
-            jax.random.key(t), state, jnp.asarray(action), params
-        )
-        final = np.asarray(got_info["final_observation"])
-        np.testing.assert_allclose(final, obs, rtol=0, atol=EPISODE_ATOL)
-        assert float(got_reward) == pytest.approx(reward, abs=1e-7)
-        assert (bool(got_term), bool(got_trunc)) == (terminated, truncated)
-        assert bool(got_info["is_success"]) == info["is_success"]
-        if terminated or truncated:
-            break
+    with jax.enable_x64(True):
+        _, params, step, _ = jitted(env_id, x64=True)
+        state = synced_state(env_id, reference, seed, x64=True)
+        for t in range(1000):
+            action = wall_seeking_action(rng, t)
+            obs, reward, terminated, truncated, info = reference.step(action)
+            _, state, got_reward, got_term, got_trunc, got_info = step(
+                jax.random.key(t), state, jnp.asarray(action), params
+            )
+            final = np.asarray(got_info["final_observation"])
+            assert final.dtype == np.float64
+            np.testing.assert_allclose(final, obs, rtol=0, atol=EPISODE_ATOL)
+            assert float(got_reward) == pytest.approx(reward, abs=1e-12)
+            assert (bool(got_term), bool(got_trunc)) == (terminated, truncated)
+            assert bool(got_info["is_success"]) == info["is_success"]
+            if terminated or truncated:
+                break
     assert truncated and t == 999
-    assert bounces[0] > 100
+    assert bounces[0] > 300
 
 
 @pytest.mark.parametrize("env_id", MAZES)
@@ -139,6 +145,22 @@ def test_single_steps_equal_real_mujoco_where_its_contacts_do_not_act(env_id: st
             np.testing.assert_allclose(got, obs, rtol=0, atol=STEP_ATOL)
             agree += 1
     assert agree > 100
+
+
+@pytest.mark.parametrize("qvel", [(15.0, -12.0, 11.0), (-30.0, 4.0, -10.5)])
+def test_velocities_are_clipped_before_the_physics_step(qvel: tuple[float, float, float]) -> None:
+    _, params, step, _ = jitted(MAZES[0])
+    reference = mujoco_env(MAZES[0], contacts=False)
+    reference.reset(seed=0)
+    reference.unwrapped.set_state(np.array([0.3, -0.2, 1.0]), np.array(qvel))
+    state = synced_state(MAZES[0], reference, 0)
+    action = np.array([0.5, 0.1], np.float32)
+    obs = reference.step(action)[0]
+    got = step(jax.random.key(0), state, jnp.asarray(action), params)[-1]["final_observation"]
+    # The spin stays at the clip; the off-centre mass pulls the origin by at most
+    # dt * spin^2 * |com| = 0.02 * 100 * 0.0426 within the step.
+    assert abs(obs[5]) == 10.0 and np.abs(obs[3:5]).max() <= 10.0 + 0.09
+    np.testing.assert_allclose(np.asarray(got), obs, rtol=0, atol=STEP_ATOL)
 
 
 def path_to(corner: str) -> list[np.ndarray]:
@@ -272,23 +294,28 @@ def test_the_jax_engine_accepts_the_mazes() -> None:
 
 @pytest.mark.slow
 def test_train_many_on_the_maze_is_finite_and_seeded() -> None:
-    # Seeds 0, 1 and 0 again: a lane depends only on its own seed, so lanes 0 and 2 agree.
-    runs = train_many(
-        "PerlinRL/MazeStatic-v1",
-        ["perlin", "white"],
-        [0, 1, 0],
-        timesteps=4096,
-        eval_every=2048,
-        eval_episodes=2,
-        n_envs=1,
-    )
-    returns = np.asarray(runs.evaluations.return_mean)
-    assert returns.shape == (2, 3, 3)
-    for field in runs.evaluations:
+    def train() -> Any:
+        return train_many(
+            "PerlinRL/MazeStatic-v1",
+            ["perlin", "white"],
+            [0, 1],
+            timesteps=4096,
+            eval_every=2048,
+            eval_episodes=2,
+            n_envs=1,
+        )
+
+    runs, again = train(), train()
+    for field, same in zip(runs.evaluations, again.evaluations, strict=True):
         values = np.asarray(field)
-        assert values.shape == (2, 3, 3)
-        assert np.isfinite(values[..., 1:]).all() or field is runs.evaluations.msj
-        np.testing.assert_array_equal(values[:, 0], values[:, 2])
-    assert not np.array_equal(returns[:, 0], returns[:, 1])
-    # Sparse reward: an episode returns -0.0001 per step up to 1000 steps, plus 1 on success.
-    assert np.all((returns >= -0.1 - 1e-6) & (returns <= 1.0))
+        assert values.shape == (2, 2, 3)
+        np.testing.assert_array_equal(values, np.asarray(same))
+    ev = runs.evaluations
+    for field in (ev.return_mean, ev.stochastic_return_mean, ev.success_rate, ev.msj):
+        assert np.isfinite(np.asarray(field)).all()
+    # Sparse reward: -0.0001 per step for up to 1000 steps (summed in float32), plus 1 on
+    # reaching the goal.
+    returns = np.asarray(ev.stochastic_return_mean)
+    assert np.all((returns >= -0.1 - 1e-5) & (returns <= 1.0))
+    # The two seeds' noisy evaluation episodes go different ways.
+    assert not np.array_equal(np.asarray(ev.msj)[:, 0], np.asarray(ev.msj)[:, 1])

@@ -17,7 +17,7 @@ _MIN_MOVE = 1e-8  # as the numpy collider: a shorter move never collides
 
 
 class Walls(NamedTuple):
-    """Precomputed wall segments (float32 arrays over the segments).
+    """Precomputed wall segments (arrays of JAX's default float over the segments).
 
     :ivar p1: first endpoints, (n, 2)
     :ivar p2: second endpoints, (n, 2)
@@ -44,7 +44,7 @@ def make_walls(segments: np.ndarray) -> Walls:
     v = p2 - p1
     return Walls(
         *(
-            jnp.asarray(x, dtype=jnp.float32)
+            jnp.asarray(x, dtype=float)
             for x in (p1, p2, v, np.sum(v**2, axis=1), segments.min(axis=1), segments.max(axis=1))
         )
     )

@@ -131,7 +131,8 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
     0.6 of the goal, which terminates (`info["is_success"]`), else -0.0001; truncation at 1000
     steps. Reset: MujocoMaze's noise (qpos uniform in +-0.1, qvel normal with std 0.1; the law
     of the gymnasium env, other numbers, as the generators differ); with `random_goal` the goal
-    corner is drawn uniformly from the three each episode.
+    corner is drawn uniformly from the three each episode. Arrays are JAX's default float:
+    float32, or float64 for an env built and run under `jax.enable_x64(True)`.
 
     :param random_goal: draw the goal corner each episode (else the top-right one)
     :param observe_goal: append the goal to the observation; None: only with `random_goal`
@@ -147,14 +148,15 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         task = tasks[0]
         self.threshold = task.goals[0].threshold
         self.penalty = task.penalty
+        self.goal_reward = task.goals[0].reward_scale
         self.goals = jnp.asarray(
-            np.stack([t.goal_positions(CELL_SIZE)[0][:2] for t in tasks]), dtype=jnp.float32
+            np.stack([t.goal_positions(CELL_SIZE)[0][:2] for t in tasks]), dtype=float
         )
         self.walls = make_walls(wall_segments(task.structure, CELL_SIZE, POINT.radius))
         self.limits = xy_limits(task.structure, CELL_SIZE)
         dt, com = torso_com()
         self.dt = dt
-        self.com = jnp.asarray(com, dtype=jnp.float32)
+        self.com = jnp.asarray(com, dtype=float)
 
     @property
     def default_params(self) -> PointMazeParams:
@@ -180,7 +182,7 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         qpos = jnp.concatenate([xy, qpos[2:]])
         state = PointMazeState(qpos=qpos, qvel=qvel, goal=state.goal, time=state.time + 1)
         reached = jnp.linalg.norm(xy - state.goal) <= self.threshold
-        reward = jnp.where(reached, 1.0, self.penalty).astype(jnp.float32)
+        reward = jnp.where(reached, self.goal_reward, self.penalty)
         return self.get_obs(state), state, reward, reached, {"is_success": reached}
 
     def reset_env(
@@ -208,7 +210,7 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         parts = [state.qpos, state.qvel, jnp.reshape(state.time * 0.001, (1,))]
         if self.observe_goal:
             parts.append(state.goal)
-        return jnp.concatenate(parts).astype(jnp.float32)
+        return jnp.concatenate(parts)
 
     @property
     def name(self) -> str:
@@ -222,7 +224,7 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
 
     def action_space(self, params: PointMazeParams | None = None) -> spaces.Box:
         """Return the Point's actuator box, [-1, 1] x [-0.25, 0.25]."""
-        return spaces.Box(jnp.array([-1.0, -0.25]), jnp.array([1.0, 0.25]), (2,), jnp.float32)
+        return spaces.Box(jnp.array([-1.0, -0.25]), jnp.array([1.0, 0.25]), (2,), float)
 
     def observation_space(self, params: PointMazeParams | None = None) -> spaces.Box:
         """Return the gymnasium env's bounds: maze extent, pi, 1.2 times the velocity limit."""
@@ -231,4 +233,4 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         high = [xmax, ymax, np.pi, speed, speed, speed, np.inf] + [np.inf] * (2 * self.observe_goal)
         low = [xmin, ymin, -np.pi, -speed, -speed, -speed, -np.inf]
         low += [-np.inf] * (2 * self.observe_goal)
-        return spaces.Box(jnp.array(low), jnp.array(high), (len(high),), jnp.float32)
+        return spaces.Box(jnp.array(low), jnp.array(high), (len(high),), float)

@@ -1,6 +1,7 @@
 """The JAX envs by gymnasium id: `make_jax_env` and `JAX_ENV_IDS`.
 
-The maze's module (which compiles the Point's MuJoCo model) is imported only when asked for.
+The maze's module (which compiles the Point's MuJoCo model, from the `envs` extra) is imported
+only when a maze is asked for.
 """
 
 from __future__ import annotations
@@ -8,6 +9,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from gymnax.environments.environment import Environment, EnvParams
+
+from perlin_rl.extras import extra_needed
 
 
 def _mountain_car() -> Environment:
@@ -18,7 +21,8 @@ def _mountain_car() -> Environment:
 
 def _point_maze(random_goal: bool) -> Callable[[], Environment]:
     def make() -> Environment:
-        from perlin_rl.jax.envs.point_maze import PointMaze
+        with extra_needed("the JAX v1 mazes", "envs"):
+            from perlin_rl.jax.envs.point_maze import PointMaze
 
         return PointMaze(random_goal=random_goal)
 
