@@ -211,41 +211,49 @@ def test_driving_to_the_goal_terminates_with_success(env_id: str) -> None:
     assert float(got_reward) == reward == 1.0
 
 
-@pytest.mark.parametrize("env_id", MAZES)
-def test_reset_follows_mujoco_mazes_reset_law(env_id: str) -> None:
-    env, params, _, _ = jitted(env_id)
-    n = 4000
-    obs, state = jax.vmap(env.reset, in_axes=(0, None))(
-        jax.random.split(jax.random.key(0), n), params
-    )
-    qpos, qvel = np.asarray(state.qpos, np.float64), np.asarray(state.qvel, np.float64)
-    # qpos uniform in +-0.1 (sd 0.1/sqrt(3)), qvel normal with sd 0.1: means within 4 standard
-    # errors, standard deviations within 4 of theirs (sd / sqrt(2n) for the normal, about
-    # sd * 0.9 / sqrt(n) for the uniform: its kurtosis is 1.8).
+def check_reset_law(qpos: np.ndarray, qvel: np.ndarray, goals: np.ndarray, random: bool) -> None:
+    """MujocoMaze's reset: qpos uniform in +-0.1, qvel normal with sd 0.1, the goal corner."""
+    n = len(qpos)
+    # Means within 4 standard errors; standard deviations within 4 of theirs (sd / sqrt(2n)
+    # for the normal, about sd * 0.9 / sqrt(n) for the uniform, whose kurtosis is 1.8).
     assert np.all(np.abs(qpos) <= 0.1) and np.all(np.abs(qpos).max(0) > 0.099)
     uniform_sd = 0.1 / np.sqrt(3)
     assert np.all(np.abs(qpos.mean(0)) < 4 * uniform_sd / np.sqrt(n))
     assert np.all(np.abs(qpos.std(0) - uniform_sd) < 4 * 0.9 * uniform_sd / np.sqrt(n))
     assert np.all(np.abs(qvel.mean(0)) < 4 * 0.1 / np.sqrt(n))
     assert np.all(np.abs(qvel.std(0) - 0.1) < 4 * 0.1 / np.sqrt(2 * n))
-    goals = {tuple(g) for g in np.asarray(state.goal).tolist()}
-    gym_goals = {
-        tuple(g.tolist())
-        for t in mujoco_env(env_id, True).unwrapped.corner_tasks.values()
-        for g in (t.goal_positions(CELL_SIZE)[0],)
-    }
-    assert goals == gym_goals
-    if env_id.endswith("RandomGoal-v1"):
+    corners, counts = np.unique(goals, axis=0, return_counts=True)
+    if random:
         # Each of the three corners with probability 1/3: within 4 standard errors.
-        _, counts = np.unique(np.asarray(state.goal), axis=0, return_counts=True)
+        assert len(corners) == 3
         assert np.all(np.abs(counts / n - 1 / 3) < 4 * np.sqrt(2 / 9 / n))
-        np.testing.assert_array_equal(np.asarray(obs[:, 7:]), np.asarray(state.goal))
-    reference = mujoco_env(env_id, True)
+    else:
+        np.testing.assert_array_equal(corners, [[6 * CELL_SIZE, 6 * CELL_SIZE]])
+
+
+@pytest.mark.parametrize("env_id", MAZES)
+def test_reset_follows_mujoco_mazes_reset_law(env_id: str) -> None:
+    env, params, _, _ = jitted(env_id)
+    random = env_id.endswith("RandomGoal-v1")
+    keys = jax.random.split(jax.random.key(0), 4000)
+    obs, state = jax.vmap(env.reset, in_axes=(0, None))(keys, params)
+    goals = np.asarray(state.goal, np.float64)
+    check_reset_law(np.asarray(state.qpos, np.float64), np.asarray(state.qvel), goals, random)
+    if random:
+        np.testing.assert_array_equal(np.asarray(obs[:, 7:]), goals)
+    # The gymnasium env passes the same check, on the same corners.
+    reference = mujoco_env(env_id, contacts=True)
+    draws = []
+    for seed in range(2000):
+        ref_obs, _ = reference.reset(seed=seed)
+        draws.append((ref_obs[:3], ref_obs[3:6], reference.unwrapped.goals[0][:2]))
+    ref_qpos, ref_qvel, ref_goals = map(np.array, zip(*draws, strict=True))
+    check_reset_law(ref_qpos, ref_qvel, ref_goals, random)
+    assert {tuple(g) for g in goals} == {tuple(g) for g in ref_goals}
     assert obs.shape[1:] == reference.observation_space.shape
-    assert env.action_space(params).shape == reference.action_space.shape
-    np.testing.assert_array_equal(
-        np.asarray(env.action_space(params).low), reference.action_space.low
-    )
+    box = env.action_space(params)
+    np.testing.assert_array_equal(np.asarray(box.low), reference.action_space.low)
+    np.testing.assert_array_equal(np.asarray(box.high), reference.action_space.high)
     space = env.observation_space(params)
     np.testing.assert_allclose(np.asarray(space.low), reference.observation_space.low, rtol=1e-6)
     np.testing.assert_allclose(np.asarray(space.high), reference.observation_space.high, rtol=1e-6)
