@@ -74,14 +74,26 @@ def lane_records(
     return records
 
 
+def policy_std(config: SweepConfig) -> str:
+    """Return the actor's std of a sweep: its `algo_kwargs.policy_kwargs.std`, as SB3 reads it.
+
+    :param config: the sweep
+    :return: "sb3" (the noisy policy's default) or "softplus"
+    """
+    return (config.algo_kwargs.get("policy_kwargs") or {}).get("std", "sb3")
+
+
 def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
     from perlin_rl.jax import JAX_NOISE_KINDS
     from perlin_rl.jax.envs import JAX_ENV_IDS
 
-    if config.algo_kwargs:
+    policy_kwargs = config.algo_kwargs.get("policy_kwargs") or {}
+    sb3_only = sorted(key for key in config.algo_kwargs if key != "policy_kwargs")
+    sb3_only += sorted(f"policy_kwargs.{key}" for key in policy_kwargs if key != "std")
+    if sb3_only:
         raise ValueError(
-            f"the jax engine trains the suite preset; algo_kwargs {sorted(config.algo_kwargs)} "
-            "are SB3 arguments; choose the local or ray backend for them"
+            f"the jax engine trains the suite preset (with algo_kwargs.policy_kwargs.std); "
+            f"algo_kwargs {sb3_only} are SB3 arguments; choose the local or ray backend for them"
         )
     for run in runs:
         if run.env not in JAX_ENV_IDS:
@@ -167,5 +179,6 @@ def _train_env(
         n_envs=config.n_envs,
         noise_params=[specs[name].resolved_noise_kwargs() for name in names],
         normalize=config.normalize,
+        std=policy_std(config),
         on_part=keep,
     )

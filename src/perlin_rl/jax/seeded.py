@@ -17,12 +17,16 @@ import numpy as np
 from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.hashing import U64, random_u64
 from perlin_rl.jax.perlin import hashed_normal, line_values, normalizer_fn
-from perlin_rl.noise.base import check_int_at_least
+from perlin_rl.noise.base import DEFAULT_RESTART, check_int_at_least, check_restart
+from perlin_rl.noise.fields import PAPER_FIELD, check_field
 from perlin_rl.noise.lines import line_fraction
 from perlin_rl.noise.perlin_process import (
     DEFAULT_K_OFFSET,
     DEFAULT_K_SPEED,
+    DEFAULT_LINES,
+    DEFAULT_NORMALIZE,
     check_k_speed,
+    check_lines,
     check_normalize,
 )
 
@@ -117,27 +121,64 @@ class WhiteNoise(SeededNoise):
 class PerlinNoise(SeededNoise):
     """The Perlin process of section 3.1: `perlin_rl.noise.PerlinNoise`'s values, in JAX.
 
+    The parameters, their defaults and their checks are the numpy process's.
+
     :param n_dims: the number of action dimensions
     :param k_speed: step length along the line (> 0, not an integer); the paper's 0.33
     :param k_offset: only frac(k_offset) matters; the shipped normalisers are for pi
-    :param normalize: "poly" (the paper's) or "quantile"
+    :param normalize: "poly" (the paper's), "quantile" or "constant" (the published code's
+        division by pi/20)
+    :param field: "paper" or "perlin-noise" (the package field the published code samples)
+    :param restart: "episode" (a reset draws a new seed and restarts at step 0) or "never"
+        (the published code: seeds drawn once, every env's step runs on across episode ends)
+    :param lines: "per_env" or "shared" (env e's dimension i reads line e * n_dims + i of
+        env 0's field, the env axis being the last axis of the steps; needs restart "never")
     """
 
     kind = "perlin"
     k_speed: float = DEFAULT_K_SPEED
     k_offset: float = DEFAULT_K_OFFSET
-    normalize: str = "poly"
+    normalize: str = DEFAULT_NORMALIZE
+    field: str = PAPER_FIELD
+    restart: str = DEFAULT_RESTART
+    lines: str = DEFAULT_LINES
 
     def __post_init__(self) -> None:
         check_k_speed(self.k_speed)
         check_normalize(self.normalize)
         line_fraction(self.k_offset)
+        check_field(self.field)
+        check_lines(self.lines, check_restart(self.restart))
+
+    def line(self, seed: U64, steps: jax.Array, k_speed: float) -> jax.Array:
+        """Return the normalised field on the env's sampling lines at speed `k_speed`.
+
+        :param seed: one Perlin seed per env, shape (...)
+        :param steps: int32 steps of the same shape
+        :param k_speed: the step length along the lines
+        :return: float32 array (..., n_dims)
+        """
+        y_frac = line_fraction(self.k_offset)
+        first_line: jax.Array | int = 0
+        if self.lines == "shared":
+            # As numpy: every env on env 0's field and step (the steps are equal: no restarts).
+            seed = U64(*(jnp.broadcast_to(half[..., :1], half.shape) for half in seed))
+            steps = jnp.broadcast_to(steps[..., :1], steps.shape)
+            first_line = jnp.arange(steps.shape[-1], dtype=jnp.int32) * self.n_dims
+        raw = line_values(seed, steps, k_speed, y_frac, self.n_dims, self.field, first_line)
+        return normalizer_fn(self.normalize, y_frac, self.field)(raw)
 
     def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
         """Return normalised Perlin noise of shape (..., n_dims); see `SeededNoise.values`."""
-        y_frac = line_fraction(self.k_offset)
-        raw = line_values(_seed(seeds, 0), steps, self.k_speed, y_frac, self.n_dims)
-        return normalizer_fn(self.normalize, y_frac)(raw)
+        return self.line(_seed(seeds, 0), steps, self.k_speed)
+
+    def reset(self, state: SeededState, done: jax.Array) -> SeededState:
+        """Restart ended episodes as `SeededNoise.reset`; with restart "never" change nothing.
+
+        :param state: the state
+        :param done: bool (n_envs,)
+        """
+        return state if self.restart == "never" else super().reset(state, done)
 
 
 @dataclass(frozen=True)
@@ -147,7 +188,10 @@ class HarmonicPerlinNoise(PerlinNoise):
     :param n_dims: the number of action dimensions
     :param k_speed: speed of the first octave
     :param k_offset: sets the fractional offset of the lines
-    :param normalize: "poly" or "quantile", applied to every octave
+    :param normalize: "poly", "quantile" or "constant", applied to every octave
+    :param field: "paper" or "perlin-noise", the field of every octave
+    :param restart: "episode" or "never" (see PerlinNoise)
+    :param lines: "per_env" or "shared" (see PerlinNoise)
     :param octaves: the number of octaves (>= 1)
     """
 
@@ -167,15 +211,12 @@ class HarmonicPerlinNoise(PerlinNoise):
 
     def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
         """Return the weighted sum of octaves, shape (..., n_dims); see `SeededNoise.values`."""
-        y_frac = line_fraction(self.k_offset)
-        normalizer = normalizer_fn(self.normalize, y_frac)
         amplitudes = 0.5 ** np.arange(self.octaves)
         weights = (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
         total = 0.0
         for octave, weight in enumerate(weights):
             speed = self.k_speed * 2**octave
-            raw = line_values(_seed(seeds, octave), steps, speed, y_frac, self.n_dims)
-            total = total + weight * normalizer(raw)
+            total = total + weight * self.line(_seed(seeds, octave), steps, speed)
         return total
 
 
@@ -186,7 +227,10 @@ class DirtyPerlinNoise(PerlinNoise):
     :param n_dims: the number of action dimensions
     :param k_speed: speed of the Perlin part
     :param k_offset: sets the fractional offset of the lines
-    :param normalize: "poly" or "quantile", applied to the Perlin part
+    :param normalize: "poly", "quantile" or "constant", applied to the Perlin part
+    :param field: "paper" or "perlin-noise", the field of the Perlin part
+    :param restart: "episode" or "never", for both parts (see PerlinNoise)
+    :param lines: "per_env" or "shared", for the Perlin part (see PerlinNoise)
     :param dirty_ratio: the weight f in [0, 1] of the white part; the paper shows 1/3
     """
 

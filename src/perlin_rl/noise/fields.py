@@ -20,7 +20,8 @@ PACKAGE_FIELD = "perlin-noise"
 # samples: the quintic fade 6t^5 - 15t^4 + 10t^3, gradients whose components are each
 # uniform in [-1, 1] (not unit vectors), and one gradient per lattice index x + 10 y + 1.
 FIELDS = (PAPER_FIELD, PACKAGE_FIELD)
-_UNIFORM_SCALE = 2.0**-23
+PACKAGE_GRADIENT_SCALE = 2.0**-23
+"""The package field's gradient component is a 24-bit field of the key times this, minus 1."""
 
 
 def check_field(field: object) -> str:
@@ -88,6 +89,6 @@ def gradients_2d(key: np.ndarray, field: str, dtype: type = np.float32) -> np.nd
     if check_field(field) == PAPER_FIELD:
         angle = unit_angle(key, dtype)
         return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-    gx = (key >> 40).astype(dtype) * dtype(_UNIFORM_SCALE) - dtype(1)
-    gy = ((key >> 16) & 0xFFFFFF).astype(dtype) * dtype(_UNIFORM_SCALE) - dtype(1)
+    gx = (key >> 40).astype(dtype) * dtype(PACKAGE_GRADIENT_SCALE) - dtype(1)
+    gy = ((key >> 16) & 0xFFFFFF).astype(dtype) * dtype(PACKAGE_GRADIENT_SCALE) - dtype(1)
     return np.stack([gx, gy], axis=-1)

@@ -57,6 +57,22 @@ def check_k_speed(k_speed: object, name: str = "k_speed") -> float:
     return speed
 
 
+def check_lines(lines: object, restart: str) -> str:
+    """Return `lines` if it names a line mode that works with `restart`, else raise ValueError.
+
+    :param lines: the candidate line mode
+    :param restart: the process's (checked) restart mode
+    :return: the line mode
+    """
+    check_choice("lines", lines, LINE_MODES)
+    if lines == "shared" and restart != "never":
+        raise ValueError(
+            f"lines='shared' needs restart='never', got restart={restart!r}: a reset of one "
+            "env cannot redraw the field every env reads; choose one of: never"
+        )
+    return str(lines)
+
+
 class PerlinLineNoise(BlockNoise):
     """What every Perlin kind shares: its sampling lines, field, normaliser and restarts.
 
@@ -96,13 +112,7 @@ class PerlinLineNoise(BlockNoise):
         self._normalize = check_normalize(normalize)
         self._field = check_field(field)
         self._restart = check_restart(restart)
-        check_choice("lines", lines, LINE_MODES)
-        if lines == "shared" and self._restart != "never":
-            raise ValueError(
-                f"lines='shared' needs restart='never', got restart={restart!r}: a reset of one "
-                "env cannot redraw the field every env reads; choose one of: never"
-            )
-        self._lines = str(lines)
+        self._lines = check_lines(lines, self._restart)
         self._normalizer: Normalizer = get_normalizer(self._normalize, self._y_frac, self._field)
 
     @property

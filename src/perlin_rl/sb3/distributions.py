@@ -22,6 +22,8 @@ STD_PARAMETERISATIONS = ("sb3", "softplus")
 # The published StdNet's softplus: beta 10, linear above beta * x = 2, i.e. for std > 0.2.
 SOFTPLUS_BETA = 10.0
 SOFTPLUS_THRESHOLD = 2.0
+# The floor added to the softplus std, which keeps its log finite.
+SOFTPLUS_EPSILON = 1e-6
 
 
 def check_std(std: object) -> str:
@@ -48,7 +50,11 @@ class SoftplusStd(nn.Module):
     """
 
     def __init__(
-        self, latent_dim: int, action_dim: int, initial_std: float, epsilon: float = 1e-6
+        self,
+        latent_dim: int,
+        action_dim: int,
+        initial_std: float,
+        epsilon: float = SOFTPLUS_EPSILON,
     ) -> None:
         super().__init__()
         self.linear = nn.Linear(latent_dim, action_dim)

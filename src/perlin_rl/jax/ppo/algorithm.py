@@ -74,10 +74,11 @@ class NoisyPPO(PPO):
 
     @classmethod
     def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
-        """Build SB3's separate tanh MLPs; pops `hidden` and `log_std_init` from `config`."""
+        """Build SB3's separate tanh MLPs; pops `hidden`, `log_std_init`, `std` from `config`."""
         hidden = tuple(config.pop("hidden", (64, 64)))
         action_dim = int(env.action_space(env_params).shape[0])
-        actor = Actor(action_dim, hidden, float(config.pop("log_std_init", 0.0)))
+        log_std_init = float(config.pop("log_std_init", 0.0))
+        actor = Actor(action_dim, hidden, log_std_init, config.pop("std", "sb3"))
         return {"actor": actor, "critic": Critic(hidden)}
 
     @register_init
@@ -128,7 +129,10 @@ class NoisyPPO(PPO):
         return self.train(train_state=ts)
 
     def collect_trajectories(self, ts: Any) -> tuple[Any, Trajectory]:
-        """Roll out `num_steps` steps of every env with noisy actions mean + std * eps."""
+        """Roll out `num_steps` steps of every env with noisy actions mean + std * eps.
+
+        The std is the actor's: one per dimension, or one per state and dimension.
+        """
         space = self.env.action_space(self.env_params)
 
         def env_step(ts: Any, _: None) -> tuple[Any, Trajectory]:
@@ -201,9 +205,9 @@ class NoisyPPO(PPO):
             clipped = jnp.clip(ratio, 1 - self.clip_eps, 1 + self.clip_eps)
             policy_loss = -jnp.minimum(adv * ratio, adv * clipped).mean()
             value_loss = jnp.mean((batch.targets - value) ** 2)
-            return (
-                policy_loss - self.ent_coef * gaussian_entropy(log_std) + self.vf_coef * value_loss
-            )
+            # SB3's entropy loss: the mean over the minibatch (one value for a state-free std).
+            entropy = jnp.mean(gaussian_entropy(log_std))
+            return policy_loss - self.ent_coef * entropy + self.vf_coef * value_loss
 
         grads = jax.grad(loss)(ts.agent_ts.params)
         return ts.replace(agent_ts=ts.agent_ts.apply_gradients(grads=grads))

@@ -1,7 +1,8 @@
 """The actor and critic of SB3's MlpPolicy in flax: separate tanh MLPs, orthogonal init.
 
 Gains as SB3's `ortho_init`: sqrt(2) for hidden layers, 0.01 for the action mean, 1 for the
-value; the log std is a free parameter per action dimension.
+value; the log std is a free parameter per action dimension, or with `std="softplus"` the
+noisy SB3 policy's per-state std (`perlin_rl.sb3.distributions.SoftplusStd`).
 
 The orthogonal matrices are jax's (`jax.random.orthogonal`: the Q of a Gaussian matrix, signs
 fixed by R's diagonal) computed by Householder reflections in plain jax operations instead of
@@ -19,6 +20,13 @@ import jax
 import jax.numpy as jnp
 from flax import linen as nn
 from jax.typing import DTypeLike
+
+from perlin_rl.sb3.distributions import (
+    SOFTPLUS_BETA,
+    SOFTPLUS_EPSILON,
+    SOFTPLUS_THRESHOLD,
+    check_std,
+)
 
 
 def householder_q(z: jax.Array) -> jax.Array:
@@ -72,26 +80,51 @@ def _mlp(x: jax.Array, hidden: tuple[int, ...]) -> jax.Array:
     return x
 
 
+def sharp_softplus(x: jax.Array) -> jax.Array:
+    """Return torch's ``Softplus(beta=10, threshold=2)``: log(1 + e^(10 x)) / 10, x above 0.2.
+
+    :param x: any array
+    """
+    z = SOFTPLUS_BETA * x
+    # The clamp keeps exp finite in the branch `where` drops, and its gradient too.
+    soft = jnp.log1p(jnp.exp(jnp.minimum(z, SOFTPLUS_THRESHOLD))) / SOFTPLUS_BETA
+    return jnp.where(z > SOFTPLUS_THRESHOLD, x, soft)
+
+
 class Actor(nn.Module):
     """The Gaussian policy's mean and log std.
 
     :ivar action_dim: the number of action dimensions
     :ivar hidden: the hidden layer widths (the paper's 64, 64)
     :ivar log_std_init: the initial log std (log of table 1's initial std 1.0)
+    :ivar std: "sb3" (one learned log std per action dimension) or "softplus" (a std per
+        state, ``softplus(Linear(latent) + exp(log_std_init)) + 1e-6`` with the sharp softplus
+        and the linear layer of the SB3 option: orthogonal gain 0.01, zero bias, on the
+        actor's last hidden layer)
     """
 
     action_dim: int
     hidden: tuple[int, ...] = (64, 64)
     log_std_init: float = 0.0
+    std: str = "sb3"
 
     @nn.compact
     def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
-        """Return the action mean (..., action_dim) and the log std (action_dim,).
+        """Return the action mean (..., action_dim) and the log std.
 
         :param obs: normalised observations (..., obs_dim)
+        :return: the mean, and the log std of shape (action_dim,) for "sb3" or that of each
+            observation, (..., action_dim), for "softplus"
         """
+        std = check_std(self.std)
+        # The head is made first, so its parameters keep their name (and init key) of before.
         head = nn.Dense(self.action_dim, kernel_init=orthogonal(0.01))
-        mean = head(_mlp(obs, self.hidden))
+        latent = _mlp(obs, self.hidden)
+        mean = head(latent)
+        if std == "softplus":
+            linear = nn.Dense(self.action_dim, kernel_init=orthogonal(0.01), name="std_net")
+            std = sharp_softplus(linear(latent) + math.exp(self.log_std_init))
+            return mean, jnp.log(std + SOFTPLUS_EPSILON)
         init = nn.initializers.constant(self.log_std_init)
         return mean, self.param("log_std", init, (self.action_dim,))
 
@@ -118,7 +151,7 @@ def gaussian_log_prob(mean: jax.Array, log_std: jax.Array, action: jax.Array) ->
     """Return the log density of a diagonal Gaussian, summed over action dimensions.
 
     :param mean: (..., d)
-    :param log_std: (d,)
+    :param log_std: (d,), or (..., d) for a std per state
     :param action: (..., d)
     """
     z = (action - mean) * jnp.exp(-log_std)
@@ -128,6 +161,7 @@ def gaussian_log_prob(mean: jax.Array, log_std: jax.Array, action: jax.Array) ->
 def gaussian_entropy(log_std: jax.Array) -> jax.Array:
     """Return the entropy of a diagonal Gaussian, summed over dimensions.
 
-    :param log_std: (d,)
+    :param log_std: (d,), or (..., d) for a std per state
+    :return: the entropy, of shape (...)
     """
-    return jnp.sum(log_std + 0.5 * (1.0 + math.log(2 * math.pi)))
+    return jnp.sum(log_std + 0.5 * (1.0 + math.log(2 * math.pi)), axis=-1)

@@ -26,6 +26,7 @@ from perlin_rl.jax.envs import make_jax_env
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
 from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
 from perlin_rl.jax.registry import NoiseSwitch, make_jax_noise
+from perlin_rl.sb3.distributions import check_std
 
 
 def ppo_settings(
@@ -105,6 +106,7 @@ def build_algorithm(
     n_envs: int | None = None,
     noise_params: Sequence[dict[str, Any]] | None = None,
     normalize: bool | None = None,
+    std: str = "sb3",
 ) -> tuple[NoisyPPO, dict[str, Any]]:
     """Return the NoisyPPO of a preset, with one noise branch per kind, and its settings.
 
@@ -119,9 +121,10 @@ def build_algorithm(
     :param noise_params: the parameters of each noise; None gives every noise the preset's
         (Perlin's k_speed of the table)
     :param normalize: VecNormalize of observations and rewards; None = the preset's
+    :param std: the actor's std, "sb3" or "softplus" (the noisy SB3 policy's option `std`)
     """
     env, env_params = make_jax_env(env_id)
-    settings = ppo_settings(suite, samples, n_envs)
+    settings = {**ppo_settings(suite, samples, n_envs), "std": check_std(std)}
     if normalize is not None:
         settings.update(norm_obs=normalize, norm_reward=normalize)
     n_dims = int(env.action_space(env_params).shape[0])
