@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from perlin_rl.experiments.config import SweepConfig
-from perlin_rl.experiments.jax_engine import lane_records, run_jax_sweep
+from perlin_rl.experiments.jax_engine import lane_records, policy_std, run_jax_sweep
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.jax.ppo.evaluation import Evaluation
@@ -45,6 +45,10 @@ def test_train_records_are_the_differences_of_the_running_totals() -> None:
         ({"envs": ["Pendulum-v1"]}, "no JAX version; choose one of: MountainCarContinuous-v0"),
         ({"noises": ["gsde"]}, "noise 'gsde' has no JAX version; choose one of: white"),
         ({"algo_kwargs": {"n_epochs": 3}}, "choose the local or ray backend"),
+        (
+            {"algo_kwargs": {"policy_kwargs": {"std": "softplus", "log_std_init": -1.0}}},
+            r"algo_kwargs \['policy_kwargs.log_std_init'\] are SB3 arguments; choose the local",
+        ),
     ],
 )
 def test_what_the_engine_cannot_run_is_refused(tmp_path: Path, change: dict, message: str) -> None:
@@ -146,3 +150,53 @@ def test_calls_of_fewer_lanes_give_the_same_numbers() -> None:
     assert parts == [[(0, 0), (1, 0)], [(0, 1), (1, 1)]]
     for got, want in zip(split.evaluations, whole.evaluations, strict=True):
         np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-4)
+
+
+def test_the_engine_trains_the_configs_std(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import perlin_rl.jax.ppo.trainer as trainer
+
+    seen: dict[str, object] = {}
+
+    def record(*args: object, std: str, **kwargs: object) -> None:
+        seen["std"] = std
+        seen["noise_params"] = kwargs["noise_params"]
+
+    monkeypatch.setattr(trainer, "train_many", record)
+    published = {"field": "perlin-noise", "normalize": "constant"}
+    published.update(restart="never", lines="shared")
+    config = SweepConfig(
+        envs=[ENV],
+        noises=[{"name": "perlin-published", "kind": "perlin", "noise_kwargs": published}],
+        seeds=1,
+        algo_kwargs={"policy_kwargs": {"std": "softplus"}},
+    )
+    run_jax_sweep(config, tmp_path)
+    # The SB3 configs' key reaches the actor; the noise's options reach make_jax_noise.
+    assert seen["std"] == "softplus"
+    assert seen["noise_params"] == [{"k_speed": 0.33, **published}]
+    assert policy_std(SweepConfig(envs=[ENV], noises=["perlin"], seeds=1)) == "sb3"
+
+
+@pytest.mark.slow
+def test_two_lanes_train_with_the_softplus_std_and_the_published_noises() -> None:
+    runs = train_many(
+        ENV,
+        ["perlin", "pink"],
+        [5],
+        timesteps=2048,
+        eval_every=2048,
+        eval_episodes=1,
+        noise_params=[
+            {"k_speed": 0.33, "field": "perlin-noise", "normalize": "constant"}
+            | {"restart": "never", "lines": "shared"},
+            {"seq_len": 16384, "restart": "never", "variance": "colorednoise"},
+        ],
+        std="softplus",
+    )
+    assert runs.settings["std"] == "softplus" and runs.timesteps == 2048
+    for field in runs.evaluations:
+        assert np.all(np.isfinite(np.asarray(field)))
+    returns = np.asarray(runs.evaluations.return_mean)
+    # One seed: both lanes start from the same networks (deterministic evaluation at step 0).
+    assert returns[0, 0, 0] == pytest.approx(returns[1, 0, 0], rel=1e-5)
+    assert np.asarray(runs.evaluations.timestep).tolist() == [[[0, 2048]], [[0, 2048]]]
