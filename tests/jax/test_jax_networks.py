@@ -67,24 +67,24 @@ def test_sharp_softplus_is_torchs() -> None:
     ).all()
 
 
-@pytest.mark.parametrize("log_std_init", [ppo_settings()["log_std_init"], math.log(0.5)])
-def test_softplus_actor_starts_at_the_initial_std_in_every_state(log_std_init: float) -> None:
-    initial = math.exp(log_std_init)  # the preset's: table 1's initial std 1.0
-    actor = Actor(2, std="softplus", log_std_init=log_std_init)
+def test_softplus_actor_starts_at_the_initial_std_in_every_state() -> None:
     obs = jax.random.normal(jax.random.key(1), (256, 3))
-    params = jax.jit(actor.init)(jax.random.key(0), obs[:1])
+    params = jax.jit(Actor(2, std="softplus").init)(jax.random.key(0), obs[:1])
     head = params["params"]["std_net"]
     assert np.array_equal(np.asarray(head["bias"]), np.zeros(2))
-    apply = jax.jit(actor.apply)
-    _, log_std = apply(params, obs)
-    assert log_std.shape == (256, 2)
-    # std = Linear(latent) + initial + 1e-6 while it is above 0.2: |W latent| <= 0.01 |latent|
-    # (orthogonal W of gain 0.01), and the tanh latent of 64 units has |latent| <= 8.
-    assert np.all(np.abs(np.exp(np.asarray(log_std)) - initial) <= 0.01 * 8)
-    # With the layer zeroed, the std is exactly the initial std plus the epsilon.
-    params["params"]["std_net"] = jax.tree.map(jnp.zeros_like, head)
-    _, log_std = apply(params, obs)
-    np.testing.assert_allclose(np.exp(np.asarray(log_std)), initial + 1e-6, rtol=1e-6)
+    zeroed = {"params": {**params["params"], "std_net": jax.tree.map(jnp.zeros_like, head)}}
+    # The preset's initial std (table 1's 1.0), and another; the offset is no parameter.
+    for log_std_init in (ppo_settings()["log_std_init"], math.log(0.5)):
+        initial = math.exp(log_std_init)
+        apply = jax.jit(Actor(2, std="softplus", log_std_init=log_std_init).apply)
+        _, log_std = apply(params, obs)
+        assert log_std.shape == (256, 2)
+        # std = Linear(latent) + initial + 1e-6 while above 0.2: |W latent| <= 0.01 |latent|
+        # (orthogonal W of gain 0.01), and the tanh latent of 64 units has |latent| <= 8.
+        assert np.all(np.abs(np.exp(np.asarray(log_std)) - initial) <= 0.01 * 8)
+        # With the layer zeroed, the std is exactly the initial std plus the epsilon.
+        _, log_std = apply(zeroed, obs)
+        np.testing.assert_allclose(np.exp(np.asarray(log_std)), initial + 1e-6, rtol=1e-6)
 
 
 def test_per_state_log_prob_and_entropy_are_the_gaussian_formulas() -> None:

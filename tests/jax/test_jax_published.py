@@ -199,11 +199,12 @@ def test_published_colored_cycles_one_sequence_with_numpys_law(kind: str, beta: 
 def test_the_default_restart_still_renews_at_episode_ends() -> None:
     params = {"seq_len": 64}
     noise = make_jax_noise("pink", 1, **params)
-    state = noise.init(jax.random.key(2), 2)
-    _, state = noise.sample(state)
+    sample = jax.jit(noise.sample)
+    state = jax.jit(noise.init, static_argnums=1)(jax.random.key(2), 2)
+    _, state = sample(state)
     before = np.asarray(state.sequences)
-    state = noise.reset(state, jnp.asarray([True, False]))
-    _, state = noise.sample(state)
+    state = jax.jit(noise.reset)(state, jnp.asarray([True, False]))
+    _, state = sample(state)
     after = np.asarray(state.sequences)
     assert not np.array_equal(after[0], before[0]) and np.array_equal(after[1], before[1])
     assert np.asarray(state.steps).tolist() == [1, 2]
