@@ -1,0 +1,17 @@
+# Issue 14's maze runs at scale: PPO (base preset) on the custom v1 maze MazeStatic with the jax
+# engine's Point (perlin_rl.jax.envs.point_maze: MuJoCo's contacts left out, docs/jax.md), the
+# noises that have a JAX version plus Perlin at k_speed 0.05 and 0.1; 50 seeds x 1M steps.
+#   perlin-rl sweep --config experiments/jax_maze_v1_static_scale.yaml --backend jax \
+#       --out results/jax_maze_v1_static_scale
+envs: [mazes/MazeStatic-v1]
+seeds: 50
+timesteps: 1000000
+eval_every: 100000
+eval_episodes: 5
+noises:
+  - perlin
+  - white
+  - pink
+  - halfbeta
+  - {name: perlin-k0.05, kind: perlin, noise_kwargs: {k_speed: 0.05}}
+  - {name: perlin-k0.1, kind: perlin, noise_kwargs: {k_speed: 0.1}}
