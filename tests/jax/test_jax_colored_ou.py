@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from perlin_rl.jax import NoiseSwitch, make_jax_noise
+from perlin_rl.jax.base import LANES_AXIS
 
 
 def _run(kind: str, n_envs: int, steps: int, every: int, **params: object) -> np.ndarray:
@@ -57,3 +58,28 @@ def test_switch_gives_each_lane_its_own_noise() -> None:
     for i, noise in enumerate(branches):
         expected, _ = jax.jit(lambda k, n=noise: n.sample(n.init(k, 3)))(key[i])
         np.testing.assert_array_equal(out[i, 0], np.asarray(expected))
+
+
+def _colored_lane(noise: object, every: jax.Array, steps: int) -> jax.Array:
+    """Noise of 3 envs whose episodes end every `every` steps (a different length per lane)."""
+
+    def step(state: object, t: jax.Array) -> tuple[object, jax.Array]:
+        eps, state = noise.sample(state)
+        return noise.reset(state, jnp.full(3, t % every == every - 1)), eps
+
+    return jax.lax.scan(step, noise.init(jax.random.key(7), 3), jnp.arange(steps))[1]
+
+
+def test_colored_episodes_are_a_function_of_key_env_and_index_whatever_the_lanes() -> None:
+    # seq_len 40: 32 spares per env, so episodes of 3 steps use them up every 96 steps and
+    # 400 steps redraw them four times, at times that the lanes beside decide.
+    noise = make_jax_noise("pink", 1, seq_len=40)
+    assert noise.n_spares == 32
+    alone = np.asarray(jax.jit(lambda: _colored_lane(noise, jnp.int32(3), 400))())
+    lanes = jax.jit(jax.vmap(lambda e: _colored_lane(noise, e, 400), axis_name=LANES_AXIS))(
+        jnp.array([3, 2, 50])
+    )
+    np.testing.assert_array_equal(np.asarray(lanes)[0], alone)
+    # Env 1's episode 100 (steps 300-302) is its sequence 100, drawn from (key, 1, 100) alone.
+    expected = noise.sequences_of(jax.random.key(7), jnp.array([100, 100, 100]), 1)[1, 0, :3]
+    np.testing.assert_allclose(alone[300:303, 1], np.asarray(expected), rtol=1e-6)

@@ -10,6 +10,26 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import jax
+import jax.numpy as jnp
+
+LANES_AXIS = "lanes"
+"""The axis name under which `perlin_rl.jax.ppo.train_many` vmaps its lanes."""
+
+
+def any_across_lanes(flag: jax.Array) -> jax.Array:
+    """Return whether `flag` is set anywhere, over every lane when the lanes axis is bound.
+
+    Under `jax.vmap(..., axis_name=LANES_AXIS)` the answer is one for all lanes, so a
+    `lax.cond` on it stays a branch, taken or not, where a per-lane predicate makes XLA run
+    both branches and select.
+
+    :param flag: bool array
+    """
+    local = jnp.any(flag)
+    try:
+        return jax.lax.psum(local.astype(jnp.int32), LANES_AXIS) > 0
+    except NameError:  # not under the lanes vmap
+        return local
 
 
 @dataclass(frozen=True)

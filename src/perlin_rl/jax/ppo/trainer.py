@@ -22,6 +22,7 @@ from perlin_rl.envs.presets import (
     preset,
     table,
 )
+from perlin_rl.jax.base import LANES_AXIS
 from perlin_rl.jax.envs import make_jax_env
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
 from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
@@ -218,7 +219,8 @@ def train_many(
         return algo.train_lane(jax.random.wrap_key_data(key_data), noise_index)[1]
 
     start = time.perf_counter()
-    compiled = jax.jit(jax.vmap(lane)).lower(keys[:width], index[:width]).compile()
+    program = jax.jit(jax.vmap(lane, axis_name=LANES_AXIS))
+    compiled = program.lower(keys[:width], index[:width]).compile()
     compiled_at, cpu = time.perf_counter(), time.process_time()
     parts = []
     for c in range(calls):
