@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp
@@ -57,15 +58,6 @@ def test_raw_lines_of_both_fields_match_numpy_far_out(field: str) -> None:
     np.testing.assert_allclose(np.asarray(got), expected, rtol=0, atol=3e-6)
 
 
-def _state(proc: object) -> SeededState:
-    saved = proc.state_dict()
-    return SeededState(
-        jax.random.key(0),
-        U64.from_numpy(saved["episode_seeds"]),
-        jnp.asarray(saved["steps"], jnp.int32),
-    )
-
-
 @pytest.mark.parametrize(
     ("kind", "params"),
     [
@@ -76,12 +68,11 @@ def _state(proc: object) -> SeededState:
         ("dirty_perlin", PUBLISHED_PERLIN),
     ],
 )
-def test_published_perlin_is_numpys_and_ignores_episode_ends(kind: str, params: dict) -> None:
-    n_envs, n_dims = 3, 2
-    proc = make_noise(kind, (n_envs, n_dims), seed=7, **params)
-    noise = make_jax_noise(kind, n_dims, **params)
-    sample, reset = jax.jit(noise.sample), jax.jit(noise.reset)
-    state = _state(proc)
+def test_published_perlin_is_numpys_and_ignores_episode_ends(
+    kind: str, params: dict, twins: Callable[[str, dict], tuple]
+) -> None:
+    n_envs = 3
+    proc, sample, reset, state = twins(kind, params)
     for t in range(300):
         eps, state = sample(state)
         # The constant normaliser multiplies by 20 / pi: float32 rounding of values up to 20.

@@ -1,15 +1,13 @@
-import math
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from perlin_rl.jax import U64, make_jax_noise
-from perlin_rl.jax.perlin import line_position, line_values
-from perlin_rl.jax.seeded import SeededState
-from perlin_rl.noise import make_noise
-from perlin_rl.noise.lines import line_values as numpy_line_values
+from perlin_rl.jax import make_jax_noise
+from perlin_rl.jax.perlin import line_position
+from perlin_rl.jax.seeded import state_of_process
 
 KINDS = [
     ("perlin", {"k_speed": 0.33}),
@@ -28,34 +26,12 @@ def test_line_position_is_the_float64_one(k_speed: float) -> None:
     assert np.all((np.asarray(fraction) >= 0) & (np.asarray(fraction) < 1))
 
 
-def test_raw_lines_match_numpy_far_into_an_episode() -> None:
-    rng = np.random.default_rng(0)
-    seeds = rng.integers(0, 2**64, size=5, dtype=np.uint64)
-    start = rng.integers(0, 20_000, size=5)
-    expected = numpy_line_values(seeds, start, 1000, 0.33, math.pi % 1, 4)
-    steps = start[None, :] + np.arange(1000)[:, None]
-    lane_seeds = U64.from_numpy(np.broadcast_to(seeds, steps.shape).copy())
-    values = jax.jit(line_values, static_argnums=(2, 3, 4))
-    got = values(lane_seeds, jnp.asarray(steps, jnp.int32), 0.33, math.pi % 1, 4)
-    np.testing.assert_allclose(np.asarray(got), expected, rtol=0, atol=2e-6)
-
-
-def _state(proc: object) -> SeededState:
-    saved = proc.state_dict()
-    return SeededState(
-        jax.random.key(0),
-        U64.from_numpy(saved["episode_seeds"]),
-        jnp.asarray(saved["steps"], jnp.int32),
-    )
-
-
 @pytest.mark.parametrize(("kind", "params"), KINDS)
-def test_same_episode_seeds_give_numpy_values_with_restarts(kind: str, params: dict) -> None:
-    n_envs, n_dims = 3, 2
-    proc = make_noise(kind, (n_envs, n_dims), seed=7, **params)
-    noise = make_jax_noise(kind, n_dims, **params)
-    sample, reset = jax.jit(noise.sample), jax.jit(noise.reset)
-    state = _state(proc)
+def test_same_episode_seeds_give_numpy_values_with_restarts(
+    kind: str, params: dict, twins: Callable[[str, dict], tuple]
+) -> None:
+    n_envs = 3
+    proc, sample, reset, state = twins(kind, params)
     ends = {40: [0], 95: [1, 2], 130: [0, 2]}
     for t in range(200):
         eps, state = sample(state)
@@ -71,7 +47,7 @@ def test_same_episode_seeds_give_numpy_values_with_restarts(kind: str, params: d
             changed = state.seeds.to_numpy() != before.seeds.to_numpy()
             assert np.array_equal(changed.any(axis=1), done)
             proc.reset(ends[t])
-            state = _state(proc)
+            state = state_of_process(proc)
 
 
 def test_white_is_iid_standard_normal() -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -42,6 +42,23 @@ class SeededState(NamedTuple):
     key: jax.Array
     seeds: U64
     steps: jax.Array
+
+
+def state_of_process(process: Any, key: jax.Array | None = None) -> SeededState:
+    """Return the JAX state that continues a numpy seeded process where it stands.
+
+    The JAX noise of the same kind and parameters then gives the numpy process's values (to
+    float32 rounding) until an episode restarts: its next episode seeds come from `key`.
+
+    :param process: a `perlin_rl.noise` Perlin kind or white noise (its `state_dict()`)
+    :param key: the PRNG key of the next episode seeds; None: `jax.random.key(0)`
+    """
+    saved = process.state_dict()
+    return SeededState(
+        jax.random.key(0) if key is None else key,
+        U64.from_numpy(saved["episode_seeds"]),
+        jnp.asarray(saved["steps"], jnp.int32),
+    )
 
 
 @dataclass(frozen=True)
