@@ -201,3 +201,15 @@ def test_a_store_of_other_noise_parameters_names_the_arm_that_differs(tmp_path):
         in message
     )
     assert '{"kind": "perlin", "name": "perlin", "noise_kwargs": {}} here' in message
+
+
+def test_a_store_of_the_jax_engine_is_refused_by_the_sb3_backends(tmp_path: Path) -> None:
+    with ResultsStore.in_dir(tmp_path) as store:
+        store.set_meta({"engine": "jax"})
+    config = SweepConfig(envs=["MountainCarContinuous-v0"], noises=["white"], seeds=1)
+    with pytest.raises(
+        ValueError, match="holds runs of the jax engine; resume it with --backend jax"
+    ):
+        run_sweep(config, tmp_path, workers=1)
+    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
+        assert store.runs() == []

@@ -337,6 +337,12 @@ def run_sweep(
     check_backend(backend, workers, ray_address)
     out = output_dir(out)
     with _exclusive(out), ResultsStore.in_dir(out) as store:
+        engine = store.get_meta("engine")
+        if engine is not None:
+            raise ValueError(
+                f"{str(out)!r} holds runs of the {engine} engine; resume it with --backend "
+                f"{engine}, or choose another --out"
+            )
         todo = plan(store, config, retry_failed)
         total = len(store.runs())
         print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
