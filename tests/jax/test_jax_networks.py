@@ -55,7 +55,7 @@ def test_the_vmapped_network_init_calls_no_lapack() -> None:
 def test_sharp_softplus_is_torchs() -> None:
     import torch as th
 
-    from perlin_rl.sb3.distributions import SOFTPLUS_BETA, SOFTPLUS_THRESHOLD
+    from perlin_rl.policy_std import SOFTPLUS_BETA, SOFTPLUS_THRESHOLD
 
     x = np.linspace(-2.0, 2.0, 4001, dtype=np.float32)
     torch_softplus = th.nn.Softplus(beta=SOFTPLUS_BETA, threshold=SOFTPLUS_THRESHOLD)

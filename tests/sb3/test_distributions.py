@@ -7,11 +7,11 @@ from stable_baselines3.common.distributions import (
 )
 
 from perlin_rl.noise import make_noise
+from perlin_rl.policy_std import check_std
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
     SoftplusStd,
-    check_std,
 )
 from perlin_rl.sb3.streams import NoiseStreams
 

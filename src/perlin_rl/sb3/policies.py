@@ -24,11 +24,11 @@ from stable_baselines3.common.type_aliases import Schedule
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
 from perlin_rl.noise import GSDE, NoiseProcess
+from perlin_rl.policy_std import check_std
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
     SoftplusStd,
-    check_std,
 )
 from perlin_rl.sb3.noise_state import decode_streams_state, encode_streams_state
 from perlin_rl.sb3.streams import NoiseStreams

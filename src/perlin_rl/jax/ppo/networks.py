@@ -21,7 +21,7 @@ import jax.numpy as jnp
 from flax import linen as nn
 from jax.typing import DTypeLike
 
-from perlin_rl.sb3.distributions import (
+from perlin_rl.policy_std import (
     SOFTPLUS_BETA,
     SOFTPLUS_EPSILON,
     SOFTPLUS_THRESHOLD,

@@ -27,7 +27,7 @@ from perlin_rl.jax.envs import make_jax_env
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
 from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
 from perlin_rl.jax.registry import NoiseSwitch, make_jax_noise
-from perlin_rl.sb3.distributions import check_std
+from perlin_rl.policy_std import check_std
 
 
 def ppo_settings(
