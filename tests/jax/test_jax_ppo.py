@@ -23,14 +23,14 @@ def test_settings_are_table_1_under_both_readings() -> None:
 
 
 def test_train_records_are_the_differences_of_the_running_totals() -> None:
-    arrays = {name: np.zeros((1, 1, 3)) for name in Evaluation._fields}
+    arrays = {name: np.zeros(3) for name in Evaluation._fields}
     arrays["timestep"][:] = [0, 2048, 4096]
     arrays["train_episodes"][:] = [0, 2, 2]
     arrays["train_return_sum"][:] = [0, 50, 50]
     arrays["train_successes"][:] = [0, 1, 1]
     arrays["train_jerk_sum"][:] = [0, 10, 30]
     arrays["train_jerk_count"][:] = [0, 100, 200]
-    records = lane_records(Evaluation(**arrays), 0, 0, eval_episodes=5)
+    records = lane_records(Evaluation(**arrays), eval_episodes=5)
     evals = [r for r in records if r.kind == "eval"]
     train = [r for r in records if r.kind == "train"]
     assert [r.timestep for r in evals] == [0, 2048, 4096] and evals[0].episodes == 5

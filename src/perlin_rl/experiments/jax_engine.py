@@ -24,19 +24,15 @@ def _value(x: float) -> float | None:
     return None if not np.isfinite(x) else float(x)
 
 
-def lane_records(
-    evaluations: object, noise: int, seed: int, eval_episodes: int
-) -> list[EvalRecord]:
+def lane_records(evaluations: object, eval_episodes: int) -> list[EvalRecord]:
     """Turn one lane's evaluations into the store's eval and train records.
 
     Train records cover the period since the previous evaluation (their totals' differences).
 
-    :param evaluations: the `Evaluation` of `train_many`, arrays (noises, seeds, evals)
-    :param noise: the lane's noise index
-    :param seed: the lane's seed index
+    :param evaluations: one lane's `Evaluation` of `train_many`, arrays (evals,)
     :param eval_episodes: the episodes of each evaluation (deterministic, and noisy)
     """
-    ev = type(evaluations)(*(np.asarray(x)[noise, seed].astype(np.float64) for x in evaluations))
+    ev = type(evaluations)(*(np.asarray(x).astype(np.float64) for x in evaluations))
     records = []
     for k, step in enumerate(ev.timestep):
         records.append(
@@ -164,8 +160,8 @@ def _train_env(
         for lane, (noise, seed) in enumerate(lanes):
             run_id = run_ids.get((names[noise], seeds[seed]))
             if run_id is not None:
-                one = type(evaluations)(*(x[lane][None, None] for x in evaluations))
-                store.complete(run_id, lane_records(one, 0, 0, config.eval_episodes), wall)
+                one = type(evaluations)(*(x[lane] for x in evaluations))
+                store.complete(run_id, lane_records(one, config.eval_episodes), wall)
 
     train_many(
         runs[0].env,
