@@ -75,6 +75,11 @@ class NoiseSwitch:
         if len(dims) != 1:
             raise ValueError(f"the noises of a switch need one n_dims, got {sorted(dims)}")
 
+    @property
+    def n_dims(self) -> int:
+        """The number of action dimensions of every branch."""
+        return self.noises[0].n_dims
+
     def init(self, key: jax.Array, n_envs: int, index: jax.Array) -> SwitchState:
         """Return the state of every branch, using branch `index`.
 

@@ -100,7 +100,7 @@ class NoisyPPO(PPO):
     def initialize_exploration_state(self, rng: jax.Array) -> dict[str, Any]:
         """Noise (branch 0 until `train_lane` sets it), VecNormalize and the episode totals."""
         obs_shape = self.env.observation_space(self.env_params).shape
-        n, d = self.num_envs, self.noise.noises[0].n_dims
+        n, d = self.num_envs, self.noise.n_dims
         stats = TrainStats(
             jnp.zeros(n), jnp.zeros((n, d)), jnp.zeros(n, bool), *(_zero() for _ in range(5))
         )
@@ -128,19 +128,52 @@ class NoisyPPO(PPO):
         )
         return self.train(train_state=ts)
 
+    def policy(self, actor_params: Any, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """Return the Gaussian policy's mean and log std at `obs` (what the loss needs).
+
+        :param actor_params: the actor's parameters
+        :param obs: normalised observations (n, obs_dim)
+        :return: the mean (n, d) and the log std, (d,) or per state (n, d)
+        """
+        return self.actor.apply(actor_params, obs)
+
+    def explore(
+        self, actor_params: Any, obs: jax.Array, noise_state: Any, step: jax.Array
+    ) -> tuple[jax.Array, jax.Array, jax.Array, Any]:
+        """Return the mean, the log std, the noisy action mean + std * eps and the next state.
+
+        :param actor_params: the actor's parameters
+        :param obs: normalised observations of the envs (n_envs, obs_dim)
+        :param noise_state: the state of their noise
+        :param step: the step within the rollout or evaluation episode (unused by eps, whose
+            state knows its own clock)
+        """
+        mean, log_std = self.policy(actor_params, obs)
+        eps, noise_state = self.noise.sample(noise_state)
+        return mean, log_std, mean + jnp.exp(log_std) * eps, noise_state
+
+    def evaluation_noise(self, ts: Any, key: jax.Array, n_envs: int) -> Any:
+        """Return the noise state of `n_envs` evaluation episodes of the lane's branch.
+
+        :param ts: the lane's train state
+        :param key: a PRNG key
+        :param n_envs: the number of episodes run side by side
+        """
+        return self.noise.init(key, n_envs, ts.noise_state.index)
+
     def collect_trajectories(self, ts: Any) -> tuple[Any, Trajectory]:
-        """Roll out `num_steps` steps of every env with noisy actions mean + std * eps.
+        """Roll out `num_steps` steps of every env with the noisy actions of `explore`.
 
         The std is the actor's: one per dimension, or one per state and dimension.
         """
         space = self.env.action_space(self.env_params)
 
-        def env_step(ts: Any, _: None) -> tuple[Any, Trajectory]:
+        def env_step(ts: Any, step: jax.Array) -> tuple[Any, Trajectory]:
             rng, rng_steps = jax.random.split(ts.rng)
             params = ts.agent_ts.params
-            mean, log_std = self.actor.apply(params["actor"], ts.last_obs)
-            eps, noise_state = self.noise.sample(ts.noise_state)
-            action = mean + jnp.exp(log_std) * eps
+            mean, log_std, action, noise_state = self.explore(
+                params["actor"], ts.last_obs, ts.noise_state, step
+            )
             executed = jnp.clip(action, space.low, space.high)
             keys = jax.random.split(rng_steps, self.num_envs)
             raw_obs, env_state, reward, terminated, truncated, info = self.vmap_step(
@@ -171,7 +204,7 @@ class NoisyPPO(PPO):
             )
             return ts, transition
 
-        return jax.lax.scan(env_step, ts, None, self.num_steps)
+        return jax.lax.scan(env_step, ts, jnp.arange(self.num_steps))
 
     def train_iteration(self, ts: Any) -> Any:
         """One rollout, GAE, and `num_epochs` epochs of shuffled minibatches."""
@@ -197,7 +230,7 @@ class NoisyPPO(PPO):
         data = batch.trajectories
 
         def loss(params: Any) -> jax.Array:
-            mean, log_std = self.actor.apply(params["actor"], data.obs)
+            mean, log_std = self.policy(params["actor"], data.obs)
             value = self.critic.apply(params["critic"], data.obs)
             ratio = jnp.exp(gaussian_log_prob(mean, log_std, data.action) - data.log_prob)
             adv = batch.advantages

@@ -68,11 +68,11 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
     start = _Rollout(
         obs,
         env_state,
-        algo.noise.init(rng_noise, n, ts.noise_state.index),
+        algo.evaluation_noise(ts, rng_noise, n),
         jnp.ones(n, bool),
         zeros,
         zeros,
-        jnp.zeros((n, algo.noise.noises[0].n_dims)),
+        jnp.zeros((n, algo.noise.n_dims)),
         zeros,
         zeros,
     )
@@ -80,9 +80,10 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
     def step(r: _Rollout, xs: tuple[jax.Array, jax.Array]) -> tuple[_Rollout, None]:
         key, t = xs
         obs = normalize_obs(ts.norm, r.obs, algo.norm_obs)
-        mean, log_std = algo.actor.apply(ts.agent_ts.params["actor"], obs)
-        eps, noise_state = algo.noise.sample(r.noise_state)
-        action = mean + jnp.where(noisy[:, None], jnp.exp(log_std) * eps, 0.0)
+        mean, _, explored, noise_state = algo.explore(
+            ts.agent_ts.params["actor"], obs, r.noise_state, t
+        )
+        action = jnp.where(noisy[:, None], explored, mean)
         executed = jnp.clip(action, space.low, space.high)
         next_obs, env_state, reward, terminated, truncated, info = algo.vmap_step(
             jax.random.split(key, n), r.env_state, executed, algo.env_params
