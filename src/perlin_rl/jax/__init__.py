@@ -1,5 +1,7 @@
 """Perlin noise and every baseline noise for JAX, and a PPO that vmaps over seeds and noises.
 
+The PPO also has SB3's gSDE, as a program of its own (`perlin_rl.jax.ppo.gsde`).
+
 The optional extra `perlin-rl[jax]`; nothing else in the package imports it.
 """
 
@@ -7,10 +9,11 @@ from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.jax.hashing import U64
 from perlin_rl.jax.ou import OUNoise
-from perlin_rl.jax.registry import JAX_NOISE_KINDS, NoiseSwitch, make_jax_noise
+from perlin_rl.jax.registry import JAX_EXPLORATIONS, JAX_NOISE_KINDS, NoiseSwitch, make_jax_noise
 from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
 
 __all__ = [
+    "JAX_EXPLORATIONS",
     "JAX_NOISE_KINDS",
     "U64",
     "ColoredNoise",

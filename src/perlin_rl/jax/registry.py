@@ -1,7 +1,8 @@
 """Build JAX noises by the kind names of `perlin_rl.noise`, and switch between them per lane.
 
-`make_jax_noise` accepts the kinds and parameters of `make_noise` (less gSDE, which is no
-noise process); `NoiseSwitch` lets one vmapped program run several kinds side by side.
+`make_jax_noise` accepts the kinds and parameters of `make_noise`; `NoiseSwitch` lets one
+vmapped program run several kinds side by side. gSDE is no noise process: the many-seed PPO
+has it as a program of its own (`perlin_rl.jax.ppo.gsde`).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.jax.ou import OUNoise
 from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
-from perlin_rl.noise.registry import _check_names
+from perlin_rl.noise.registry import GSDE, _check_names
 
 _CLASSES: dict[str, type[JaxNoise]] = {
     cls.kind: cls
@@ -33,6 +34,9 @@ _CLASSES: dict[str, type[JaxNoise]] = {
 }
 
 JAX_NOISE_KINDS: tuple[str, ...] = tuple(_CLASSES)
+"""The noise kinds of `make_jax_noise`."""
+JAX_EXPLORATIONS: tuple[str, ...] = (*JAX_NOISE_KINDS, GSDE)
+"""Every exploration the many-seed PPO trains: the noise kinds, then gSDE."""
 
 
 def make_jax_noise(kind: str, n_dims: int, **kwargs: Any) -> JaxNoise:

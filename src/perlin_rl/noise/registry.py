@@ -37,6 +37,8 @@ GSDE = "gsde"
 """SB3's generalised state-dependent exploration: not a noise process, an exploration kind."""
 GSDE_PARAMS: tuple[str, ...] = ("sde_sample_freq",)
 """gSDE's parameters: the steps between two resamplings of its matrix (-1: once a rollout)."""
+DEFAULT_SDE_SAMPLE_FREQ = -1
+"""SB3's default `sde_sample_freq`: one exploration matrix per rollout."""
 EXPLORATIONS: tuple[str, ...] = (*NOISE_KINDS, GSDE)
 """Every exploration a model or a run accepts: the noise kinds, then gSDE."""
 
@@ -76,7 +78,7 @@ def check_exploration(
     """
     _check_names(kind, kwargs or {}, NOISE_KINDS if noise_only else EXPLORATIONS)
     if kind == GSDE:
-        freq = (kwargs or {}).get("sde_sample_freq", -1)
+        freq = (kwargs or {}).get("sde_sample_freq", DEFAULT_SDE_SAMPLE_FREQ)
         if isinstance(freq, bool) or not isinstance(freq, int):
             raise ValueError(f"sde_sample_freq of 'gsde' must be an int, got {freq!r}")
         return

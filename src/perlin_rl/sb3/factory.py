@@ -16,6 +16,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from perlin_rl.noise import GSDE, NoiseProcess, check_exploration, make_noise
 from perlin_rl.noise.choices import check_choice
+from perlin_rl.noise.registry import DEFAULT_SDE_SAMPLE_FREQ
 from perlin_rl.sb3.action_noise import ProcessActionNoise
 from perlin_rl.sb3.policies import NoisyActorCriticPolicy, NoisySACPolicy, check_box_action_space
 
@@ -109,7 +110,7 @@ def _make_gsde(
         "MlpPolicy",
         env,
         use_sde=True,
-        sde_sample_freq=kwargs.get("sde_sample_freq", -1),
+        sde_sample_freq=kwargs.get("sde_sample_freq", DEFAULT_SDE_SAMPLE_FREQ),
         seed=seed,
         **algo_kwargs,
     )

@@ -26,20 +26,28 @@ from perlin_rl.jax.base import LANES_AXIS
 from perlin_rl.jax.envs import make_jax_env
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
 from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
+from perlin_rl.jax.ppo.gsde import GSDEPPO, GSDEMatrices
 from perlin_rl.jax.registry import NoiseSwitch, make_jax_noise
+from perlin_rl.noise import GSDE, check_exploration
+from perlin_rl.noise.registry import DEFAULT_SDE_SAMPLE_FREQ
 from perlin_rl.policy_std import check_std
 
 
 def ppo_settings(
-    suite: str = "base", samples: SampleReading = DEFAULT_SAMPLE_READING, n_envs: int | None = None
+    suite: str = "base",
+    samples: SampleReading = DEFAULT_SAMPLE_READING,
+    n_envs: int | None = None,
+    noise: str = "perlin",
 ) -> dict[str, Any]:
     """Return appendix C's PPO hyper-parameters as NoisyPPO settings (`preset` is their home).
 
     :param suite: a suite or table name, as `perlin_rl.envs.preset` takes
     :param samples: the reading of "number samples (n_steps)": "total" or "per_env"
     :param n_envs: parallel envs per agent; None for the table's 4
+    :param noise: the table's column: "gsde" has its own (table 1: 20 epochs, batch 2048),
+        every other noise the shared one
     """
-    kwargs = preset(suite, "white", n_envs=n_envs, samples=samples)
+    kwargs = preset(suite, noise, n_envs=n_envs, samples=samples)
     tab = table(suite)
     envs = tab.n_envs if n_envs is None else n_envs
     if kwargs["clip_range"] is not None and not isinstance(kwargs["clip_range"], float):
@@ -111,6 +119,9 @@ def build_algorithm(
 ) -> tuple[NoisyPPO, dict[str, Any]]:
     """Return the NoisyPPO of a preset, with one noise branch per kind, and its settings.
 
+    Noises ["gsde", ...] (gSDE only) give a `GSDEPPO` with the preset's gSDE column, one branch
+    per gsde (each with its `sde_sample_freq`); gSDE beside other kinds is refused.
+
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
     :param noises: noise kinds, one branch each (a kind may repeat with other parameters)
     :param timesteps: training steps per agent (rounded up to whole evaluation periods)
@@ -120,12 +131,14 @@ def build_algorithm(
     :param samples: the reading of n_steps
     :param n_envs: parallel envs per agent
     :param noise_params: the parameters of each noise; None gives every noise the preset's
-        (Perlin's k_speed of the table)
+        (Perlin's k_speed, gSDE's sde_sample_freq of the table)
     :param normalize: VecNormalize of observations and rewards; None = the preset's
-    :param std: the actor's std, "sb3" or "softplus" (the noisy SB3 policy's option `std`)
+    :param std: the actor's std, "sb3" or "softplus" (the noisy SB3 policy's option `std`);
+        gSDE's std is SB3's own, so it takes "sb3" only
     """
     env, env_params = make_jax_env(env_id)
-    settings = {**ppo_settings(suite, samples, n_envs), "std": check_std(std)}
+    is_gsde = _is_gsde_program(noises)
+    settings = ppo_settings(suite, samples, n_envs, GSDE if is_gsde else "perlin")
     if normalize is not None:
         settings.update(norm_obs=normalize, norm_reward=normalize)
     n_dims = int(env.action_space(env_params).shape[0])
@@ -133,22 +146,43 @@ def build_algorithm(
         noise_params = [noise_kwargs(suite, kind) for kind in noises]
     if len(noise_params) != len(noises):
         raise ValueError(f"{len(noise_params)} noise_params for {len(noises)} noises")
-    branches = tuple(
-        make_jax_noise(kind, n_dims, **params)
-        for kind, params in zip(noises, noise_params, strict=True)
-    )
+    if is_gsde:
+        if check_std(std) != "sb3":
+            raise ValueError(f"std {std!r} is the noisy policy's; gsde has SB3's own: choose sb3")
+        for params in noise_params:
+            check_exploration(GSDE, params)
+        freqs = tuple(p.get("sde_sample_freq", DEFAULT_SDE_SAMPLE_FREQ) for p in noise_params)
+        cls, noise = GSDEPPO, GSDEMatrices(freqs, settings["hidden"][-1], n_dims)
+    else:
+        settings["std"] = check_std(std)
+        branches = tuple(
+            make_jax_noise(kind, n_dims, **params)
+            for kind, params in zip(noises, noise_params, strict=True)
+        )
+        cls, noise = NoisyPPO, NoiseSwitch(branches)
     rollout = settings["num_envs"] * settings["num_steps"]
     eval_freq = rollout * max(1, math.ceil(eval_every / rollout))
-    algo = NoisyPPO.create(
+    algo = cls.create(
         env=env,
         env_params=env_params,
         total_timesteps=int(timesteps),
         eval_freq=eval_freq,
-        noise=NoiseSwitch(branches),
+        noise=noise,
         eval_episodes=eval_episodes,
         **settings,
     )
     return algo.replace(eval_callback=evaluate), {**settings, "eval_freq": eval_freq}
+
+
+def _is_gsde_program(noises: Sequence[str]) -> bool:
+    gsde = [kind for kind in noises if kind == GSDE]
+    if gsde and len(gsde) < len(noises):
+        others = [kind for kind in noises if kind != GSDE]
+        raise ValueError(
+            f"gsde trains in a program of its own (its actor and PPO settings differ); call "
+            f"train_many once per program, choose one of: {gsde}, {others}"
+        )
+    return bool(gsde)
 
 
 # Lanes per call of the compiled program: a call's results are kept as soon as it ends, and its
@@ -193,7 +227,8 @@ def train_many(
     can keep what is done if a later call is interrupted.
 
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
-    :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`)
+    :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`), or only gsde ones:
+        gSDE trains in a program of its own, so gsde beside other kinds is refused
     :param seeds: integer seeds; lane (noise, seed) uses PRNGKey(seed), so a seed gives the
         same numbers whichever other lanes run beside it (up to float reassociation)
     :param timesteps: training steps per agent
