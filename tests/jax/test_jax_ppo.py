@@ -43,7 +43,6 @@ def test_train_records_are_the_differences_of_the_running_totals() -> None:
     ("change", "message"),
     [
         ({"envs": ["Pendulum-v1"]}, "no JAX version; choose one of: MountainCarContinuous-v0"),
-        ({"noises": ["gsde"]}, "noise 'gsde' has no JAX version; choose one of: white"),
         ({"algo_kwargs": {"n_epochs": 3}}, "choose the local or ray backend"),
         (
             {"algo_kwargs": {"policy_kwargs": {"std": "softplus", "log_std_init": -1.0}}},
@@ -200,3 +199,48 @@ def test_two_lanes_train_with_the_softplus_std_and_the_published_noises() -> Non
     # One seed: both lanes start from the same networks (deterministic evaluation at step 0).
     assert returns[0, 0, 0] == pytest.approx(returns[1, 0, 0], rel=1e-5)
     assert np.asarray(runs.evaluations.timestep).tolist() == [[[0, 2048]], [[0, 2048]]]
+
+
+def test_the_engine_trains_gsde_in_a_program_of_its_own(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import perlin_rl.jax.ppo.trainer as trainer
+
+    calls: list[tuple[list[str], list[int], list[dict]]] = []
+
+    def record(env: str, noises: list[str], seeds: list[int], *args: object, **kwargs: object):
+        calls.append((noises, seeds, kwargs["noise_params"]))
+
+    monkeypatch.setattr(trainer, "train_many", record)
+    config = SweepConfig(envs=[ENV], noises=["gsde", "perlin", "white"], seeds=2)
+    run_jax_sweep(config, tmp_path)
+    # The noises' program first, then gSDE's with table 1's sde_sample_freq, each seed-major.
+    assert calls == [
+        (["perlin", "white"], [0, 1], [{"k_speed": 0.33}, {}]),
+        (["gsde"], [0, 1], [{"sde_sample_freq": 4}]),
+    ]
+
+
+@pytest.mark.slow
+def test_a_sweep_with_gsde_writes_both_programs_runs_to_the_store(tmp_path: Path) -> None:
+    config = SweepConfig(
+        envs=[ENV],
+        noises=["perlin", "gsde"],
+        seeds=1,
+        timesteps=2048,
+        eval_every=2048,
+        eval_episodes=1,
+    )
+    summary = run_jax_sweep(config, tmp_path)
+    assert (summary.complete, summary.total) == (2, 2)
+    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
+        rows = {(r["run_id"], r["kind"], r["timestep"]): r for r in store.records()}
+    for noise in ("perlin", "gsde"):
+        run = f"{ENV}:{noise}:0"
+        assert {k[2] for k in rows if k[0] == run and k[1] == "eval"} == {0, 2048}
+        assert np.isfinite(rows[run, "eval", 2048]["msj"])
+        assert rows[run, "train", 2048]["msj"] > 0
+    # One seed: gSDE's actor starts with the other arms' mean network.
+    start = [rows[f"{ENV}:{noise}:0", "eval", 0]["return_mean"] for noise in ("perlin", "gsde")]
+    assert start[0] == pytest.approx(start[1], rel=1e-5)
+    assert write_report(tmp_path, reps=50).is_file()

@@ -1,4 +1,4 @@
-"""The jax engine of a sweep: every noise and seed of an env trained in one vmapped program.
+"""The jax engine of a sweep: an env's noises and seeds in one vmapped program, gSDE's in another.
 
 It plans into the same results store as the SB3 backends and writes the same records, so
 `perlin-rl report` reads its runs unchanged; the store's meta names the engine.
@@ -80,7 +80,7 @@ def policy_std(config: SweepConfig) -> str:
 
 
 def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
-    from perlin_rl.jax import JAX_NOISE_KINDS
+    from perlin_rl.jax import JAX_EXPLORATIONS
     from perlin_rl.jax.envs import JAX_ENV_IDS
 
     policy_kwargs = config.algo_kwargs.get("policy_kwargs") or {}
@@ -96,15 +96,15 @@ def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
             raise ValueError(
                 f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
             )
-        if run.noise.kind not in JAX_NOISE_KINDS:
+        if run.noise.kind not in JAX_EXPLORATIONS:
             raise ValueError(
                 f"noise {run.noise.kind!r} has no JAX version; choose one of: "
-                f"{', '.join(JAX_NOISE_KINDS)}"
+                f"{', '.join(JAX_EXPLORATIONS)}"
             )
 
 
 def run_jax_sweep(config: SweepConfig, out: str | Path) -> SweepSummary:
-    """Run (or resume) a sweep with the jax engine: one compiled program per env.
+    """Run (or resume) a sweep with the jax engine: one compiled program per env (two with gSDE).
 
     :param config: the sweep (its PPO settings are the suite preset's)
     :param out: the output dir of the store
@@ -130,17 +130,37 @@ def run_jax_sweep(config: SweepConfig, out: str | Path) -> SweepSummary:
         store.set_meta({"engine": ENGINE})
         total = len(store.runs())
         for env in dict.fromkeys(run.env for run in todo):
-            _train_env(train_many, store, config, [run for run in todo if run.env == env])
+            of_env = [run for run in todo if run.env == env]
+            for program in _programs(of_env):
+                _train_program(train_many, store, config, program)
         return _summary(store, total, {}, interrupted=False)
 
 
-def _train_env(
+def _programs(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:
+    """Split one env's runs into the compiled programs that train them: noises, then gSDE.
+
+    gSDE's actor, exploration and PPO settings (its preset column) differ from the noises',
+    so its arms train in a program of their own.
+
+    :param runs: the runs of one env
+    :return: the non-empty groups, the noise arms' first
+    """
+    from perlin_rl.noise import GSDE
+
+    groups = [
+        [run for run in runs if run.noise.kind != GSDE],
+        [run for run in runs if run.noise.kind == GSDE],
+    ]
+    return [group for group in groups if group]
+
+
+def _train_program(
     train_many: Callable[..., object],
     store: ResultsStore,
     config: SweepConfig,
     runs: Sequence[RunConfig],
 ) -> None:
-    """Train the runs of one env in one program, completing each call's runs as it ends.
+    """Train the runs of one env and program, completing each call's runs as it ends.
 
     Every noise of the runs trains on every seed of them; a (noise, seed) that is not one of
     the runs (it was complete before) is trained and not written again.
