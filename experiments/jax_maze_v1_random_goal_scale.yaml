@@ -3,11 +3,14 @@
 # noises that have a JAX version plus Perlin at k_speed 0.05 and 0.1; 50 seeds x 1M steps.
 #   perlin-rl sweep --config experiments/jax_maze_v1_random_goal_scale.yaml --backend jax \
 #       --out results/jax_maze_v1_random_goal_scale
+# Reading of appendix C's n_steps: per_env, the one under which white noise fails on
+# MountainCar as figure 6a shows (issue 11 run 1, docs/results.md); total is not run here.
 envs: [mazes/MazeRandomGoal-v1]
 seeds: 50
 timesteps: 1000000
 eval_every: 100000
 eval_episodes: 5
+samples: per_env
 noises:
   - perlin
   - white
