@@ -9,7 +9,15 @@ at every step, one step of the real env, of the env with MuJoCo's contacts off, 
 printed per policy: how often MuJoCo's contacts act (any change of qvel or qpos over 1e-9), how
 often the JAX step departs from the real one by more than 1e-4, and by how much it departs in
 position and velocity when it does (median, 99th percentile, max).
-Run: ``.venv/bin/python bench/jax_point_maze.py [--episodes 4]``.
+
+Exploration: what the departure does to an episode of noise alone, the untrained policy of
+table 1 (mean 0, std 1: the executed action is eps clipped to the action box) from the start of
+`PerlinRL/MazeStatic-v1`. Each episode's eps sequence (numpy noise of `perlin_rl.noise`, seeded
+by the episode) drives the real env and the JAX env from the same reset state; printed per
+noise: how many episodes reach the goal, how many of the maze's 7 x 7 cells an episode visits
+and how far along the corridors it gets (cells from the start), in each env, and the paired
+mean difference of cells visited with its 95% interval.
+Run: ``.venv/bin/python bench/jax_point_maze.py [--episodes 4] [--exploration-episodes 200]``.
 """
 
 from __future__ import annotations
@@ -28,9 +36,21 @@ import numpy as np
 
 import perlin_rl.envs  # noqa: F401  (registers the gymnasium ids)
 from machine_info import cpu_name
+from perlin_rl.envs.maze_layout import LAYOUT, START_CELL
+from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE
 from perlin_rl.jax.envs import make_jax_env
+from perlin_rl.noise import make_noise
 
 ENV = "PerlinRL/MazeRandomGoal-v1"
+STATIC = "PerlinRL/MazeStatic-v1"
+EXPLORATION_NOISES: dict[str, tuple[str, dict[str, float]]] = {
+    "white": ("white", {}),
+    "perlin, k_speed 0.33": ("perlin", {"k_speed": 0.33}),
+    "perlin, k_speed 0.1": ("perlin", {"k_speed": 0.1}),
+    "perlin, k_speed 0.05": ("perlin", {"k_speed": 0.05}),
+    "pink": ("pink", {}),
+    "halfbeta": ("halfbeta", {}),
+}
 
 
 def mujoco_rate(steps: int) -> float:
@@ -144,9 +164,80 @@ def departure(policy: Callable, episodes: int) -> dict[str, float]:
             "pos": pct, "vel": vel, "drift": np.median(drift)}  # fmt: skip
 
 
+def corridor_distances() -> dict[tuple[int, int], int]:
+    """Return each open cell of the layout with its distance in cells from the start (BFS)."""
+    distance, frontier = {START_CELL: 0}, [START_CELL]
+    while frontier:
+        r, c = frontier.pop(0)
+        for cell in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+            if LAYOUT[cell[0]][cell[1]] != "#" and cell not in distance:
+                distance[cell] = distance[(r, c)] + 1
+                frontier.append(cell)
+    return distance
+
+
+def visited(positions: np.ndarray, distance: dict[tuple[int, int], int]) -> tuple[int, int]:
+    """Return the number of maze cells a path of (x, y) visits and the furthest one's distance."""
+    rows = START_CELL[0] - np.rint(positions[:, 1] / CELL_SIZE).astype(int)
+    cols = START_CELL[1] + np.rint(positions[:, 0] / CELL_SIZE).astype(int)
+    cells = set(zip(rows.tolist(), cols.tolist(), strict=True))
+    return len(cells), max(distance.get(cell, 0) for cell in cells)
+
+
+def exploration(kind: str, params: dict[str, float], episodes: int) -> dict[str, np.ndarray]:
+    """Noise-only episodes in the real env and in JAX from the same state, the same eps."""
+    env, env_params = make_jax_env(STATIC)
+    _, template = env.reset(jax.random.key(0), env_params)
+
+    def run(state: object, actions: jax.Array) -> tuple[jax.Array, ...]:
+        def one(s: object, a: jax.Array) -> tuple[object, tuple[jax.Array, ...]]:
+            _, s, _, terminated, truncated, info = env.step(jax.random.key(0), s, a, env_params)
+            return s, (info["final_observation"][:2], terminated | truncated, info["is_success"])
+
+        return jax.lax.scan(one, state, actions)[1]
+
+    jax_episode = jax.jit(run)
+    real = gym.make(STATIC)
+    low, high = real.action_space.low, real.action_space.high
+    distance = corridor_distances()
+    out: dict[str, list] = {f"{k}_{e}": [] for k in ("success", "cells", "far") for e in "mj"}
+    for episode in range(episodes):
+        noise = make_noise(kind, (1, 2), seed=episode, **params)
+        actions = np.clip([noise.sample()[0] for _ in range(1000)], low, high).astype(np.float32)
+        real.reset(seed=episode)
+        r = real.unwrapped
+        state = template.replace(
+            qpos=jnp.asarray(r.data.qpos.copy(), jnp.float32),
+            qvel=jnp.asarray(r.data.qvel.copy(), jnp.float32),
+            goal=jnp.asarray(r.goals[0][:2], jnp.float32),
+            time=0,
+        )
+        path, success = [], False
+        for action in actions:
+            obs, _, terminated, truncated, info = real.step(action)
+            path.append(obs[:2])
+            if terminated or truncated:
+                success = bool(info["is_success"])
+                break
+        positions, done, reached = (np.asarray(x) for x in jax_episode(state, actions))
+        end = int(np.argmax(done)) if done.any() else len(actions) - 1
+        for engine, xy, got in (
+            ("m", np.array(path), success),
+            ("j", positions[: end + 1], reached[end]),
+        ):
+            cells, far = visited(xy, distance)
+            out[f"success_{engine}"].append(bool(got))
+            out[f"cells_{engine}"].append(cells)
+            out[f"far_{engine}"].append(far)
+    return {key: np.array(value) for key, value in out.items()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=4, help="episodes per policy")
+    parser.add_argument(
+        "--exploration-episodes", type=int, default=200, help="noise-only episodes per noise"
+    )
     args = parser.parse_args()
     print(
         f"# {cpu_name()}, Python {platform.python_version()}, jax {jax.__version__}, "
@@ -170,6 +261,21 @@ def main() -> None:
         print(
             f"| {name} | {d['steps']} | {d['contacts']:.1%} | {d['departs']:.1%} | {pos} | "
             f"{vel} | {d['drift']:.3g} |"
+        )
+    n = args.exploration_episodes
+    print(
+        f"\n| noise ({n} episodes) | reach the goal: MuJoCo, JAX | cells visited: MuJoCo, JAX | "
+        "JAX - MuJoCo [95% CI] | furthest cell: MuJoCo, JAX |\n|---|---|---|---|---|"
+    )
+    for name, (kind, params) in EXPLORATION_NOISES.items():
+        e = exploration(kind, params, n)
+        diff = e["cells_j"] - e["cells_m"]
+        half = 1.96 * diff.std(ddof=1) / np.sqrt(n)
+        print(
+            f"| {name} | {e['success_m'].sum()}, {e['success_j'].sum()} | "
+            f"{e['cells_m'].mean():.2f}, {e['cells_j'].mean():.2f} | "
+            f"{diff.mean():+.2f} [{diff.mean() - half:+.2f}, {diff.mean() + half:+.2f}] | "
+            f"{e['far_m'].mean():.2f}, {e['far_j'].mean():.2f} |"
         )
     print(f"# load average at the end {os.getloadavg()[0]:.1f}")
 
