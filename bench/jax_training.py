@@ -6,8 +6,11 @@ PPO with Perlin noise on MountainCarContinuous-v0, the paper's base preset (appe
 at best cores x its CPU-time rate), and ``perlin_rl.jax.ppo.train_many`` with 20 and 100 seeds
 vmapped (one compiled program of at most 50 lanes, called twice for 100: see
 ``perlin_rl.jax.ppo.trainer.MAX_LANES``; compile time apart; the run includes one evaluation at the
-start and one at the end, 2 + 2 episodes per seed).
-Run: ``.venv/bin/python bench/jax_training.py [--seeds 20,100] [--rollouts 4] [--repeats 3]``.
+start and one at the end, 2 + 2 episodes per seed). The lanes are split over ``--devices`` XLA
+CPU devices (default one per core, as ``perlin-rl sweep --backend jax`` runs; 1 is XLA's own
+default), set before jax starts.
+Run: ``.venv/bin/python bench/jax_training.py [--seeds 20,100] [--rollouts 4] [--repeats 3]
+[--devices N]``.
 """
 
 from __future__ import annotations
@@ -17,7 +20,6 @@ import os
 import platform
 import time
 
-import jax
 import stable_baselines3
 import torch as th
 from stable_baselines3.common.logger import Logger
@@ -25,7 +27,6 @@ from stable_baselines3.common.logger import Logger
 from machine_info import cpu_name
 from perlin_rl.envs import make_env, preset
 from perlin_rl.envs.presets import noise_kwargs
-from perlin_rl.jax.ppo.trainer import train_many
 from perlin_rl.sb3 import make_model
 
 ENV = "MountainCarContinuous-v0"
@@ -47,10 +48,13 @@ def sb3_rate(seed: int, rollouts: int) -> tuple[float, float]:
 
 
 def machine() -> str:
-    """Return one line naming the CPU, the cores and the library versions."""
+    """Return one line naming the CPU, the cores, the XLA devices and the library versions."""
+    import jax
+
     return (
         f"{cpu_name()}, Python {platform.python_version()}, "
-        f"jax {jax.__version__} ({jax.devices()[0].platform}), torch {th.__version__}, "
+        f"jax {jax.__version__} ({len(jax.devices())} {jax.devices()[0].platform} devices), "
+        f"torch {th.__version__}, "
         f"SB3 {stable_baselines3.__version__}"
     )
 
@@ -60,7 +64,13 @@ def main() -> None:
     parser.add_argument("--seeds", default="20,100", help="comma-separated numbers of seeds")
     parser.add_argument("--rollouts", type=int, default=4, help="PPO iterations per seed")
     parser.add_argument("--repeats", type=int, default=3, help="SB3 runs (best counted)")
+    parser.add_argument(
+        "--devices", type=int, default=os.cpu_count() or 1, help="XLA CPU devices (default: cores)"
+    )
     args = parser.parse_args()
+    os.environ["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={args.devices}"
+    from perlin_rl.jax.ppo.trainer import train_many
+
     th.set_num_threads(1)
     cores = os.cpu_count() or 1
     load_before = os.getloadavg()
@@ -95,8 +105,8 @@ def main() -> None:
     print(
         f"{args.rollouts} PPO iterations ({args.rollouts * ROLLOUT} env steps) per seed; SB3 "
         f"best of {args.repeats}. SB3's aggregate over the {cores} cores is at best {cores} "
-        f"runs x its CPU-time rate = {cores * sb3_cpu:.0f} steps/s; the JAX program uses "
-        "every core itself, so its CPU-time rate x cores is its aggregate on an idle machine.\n"
+        f"runs x its CPU-time rate = {cores * sb3_cpu:.0f} steps/s; the JAX program runs its "
+        f"lanes on {args.devices} XLA device(s), its wall rate is its aggregate.\n"
     )
     print(
         "| trainer | seeds | steps/s, wall | steps/s per CPU second | x SB3, per CPU second "

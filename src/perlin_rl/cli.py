@@ -6,6 +6,7 @@ Each subcommand is added by a small `_add_<name>` function that sets `func`; `ma
 from __future__ import annotations
 
 import argparse
+import os
 import sqlite3
 import sys
 from collections.abc import Sequence
@@ -164,7 +165,24 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=_run_train)
 
 
+HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"
+
+
+def _one_xla_device_per_core() -> None:
+    """Split XLA's CPU into one device per core, which `train_many` shards its lanes over.
+
+    Runs before jax starts (XLA reads its flags once); a device count already in XLA_FLAGS is
+    kept. GPUs are not affected.
+    """
+    flags = os.environ.get("XLA_FLAGS", "")
+    if HOST_DEVICES_FLAG not in flags:
+        cores = len(os.sched_getaffinity(0))
+        os.environ["XLA_FLAGS"] = f"{flags} {HOST_DEVICES_FLAG}={cores}".strip()
+
+
 def _run_sweep(args: argparse.Namespace) -> int:
+    if args.backend == "jax":
+        _one_xla_device_per_core()
     from perlin_rl.experiments.config_parsing import build_sweep_config
     from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep

@@ -1,3 +1,6 @@
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -200,3 +203,28 @@ def test_two_lanes_train_with_the_softplus_std_and_the_published_noises() -> Non
     # One seed: both lanes start from the same networks (deterministic evaluation at step 0).
     assert returns[0, 0, 0] == pytest.approx(returns[1, 0, 0], rel=1e-5)
     assert np.asarray(runs.evaluations.timestep).tolist() == [[[0, 2048]], [[0, 2048]]]
+
+
+_ON_TWO_DEVICES = """
+import sys
+import numpy as np
+from perlin_rl.jax.ppo.trainer import train_many
+import jax
+assert len(jax.local_devices()) == 2, jax.local_devices()
+runs = train_many("MountainCarContinuous-v0", ["perlin", "pink"], [3, 4, 5], max_lanes=3,
+                  timesteps=2048, eval_every=2048, eval_episodes=1)
+np.save(sys.argv[1], np.stack([np.asarray(x) for x in runs.evaluations]))
+"""
+
+
+def test_lanes_split_over_two_cpu_devices_give_the_same_numbers(tmp_path: Path) -> None:
+    # Calls of 3 lanes on 2 devices: each call padded to 4, its lanes split 2 and 2.
+    out = tmp_path / "two_devices.npy"
+    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2"}
+    subprocess.run([sys.executable, "-c", _ON_TWO_DEVICES, str(out)], env=env, check=True)
+    one = train_many(
+        ENV, ["perlin", "pink"], [3, 4, 5], max_lanes=3, timesteps=2048, eval_every=2048,
+        eval_episodes=1,
+    )  # fmt: skip
+    want = np.stack([np.asarray(x) for x in one.evaluations])
+    np.testing.assert_allclose(np.load(out), want, rtol=1e-4, atol=1e-4)

@@ -14,6 +14,7 @@ from typing import Any
 
 import jax
 import numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from perlin_rl.envs.presets import (
     DEFAULT_SAMPLE_READING,
@@ -190,7 +191,11 @@ def train_many(
 
     Lanes run seed by seed (every noise of a seed side by side), at most `max_lanes` per call
     of the compiled program; `on_part` sees each call's lanes as soon as it ends, so a caller
-    can keep what is done if a later call is interrupted.
+    can keep what is done if a later call is interrupted. Each call's lanes are split over
+    the local devices (`jax.local_devices()`): several GPUs, or on CPU one device per core
+    when XLA_FLAGS holds `--xla_force_host_platform_device_count=<cores>` before jax starts
+    (XLA's CPU runtime otherwise runs one device, about 1.3 of 2 cores here); a call is padded
+    to a multiple of the devices.
 
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
     :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`)
@@ -211,21 +216,28 @@ def train_many(
     index = np.array([n for n, _ in lanes], dtype=np.int32)
     width = lane_width(len(noises), len(lanes), max_lanes)
     calls = math.ceil(len(lanes) / width)
-    pad = calls * width - len(lanes)
-    keys = np.concatenate([keys, np.repeat(keys[-1:], pad, axis=0)])
-    index = np.concatenate([index, np.repeat(index[-1:], pad)])
+    devices = jax.local_devices()
+    call_width = len(devices) * math.ceil(width / len(devices))
+
+    def padded(x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x, np.repeat(x[-1:], call_width - len(x), axis=0)])
 
     def lane(key_data: jax.Array, noise_index: jax.Array) -> Evaluation:
         return algo.train_lane(jax.random.wrap_key_data(key_data), noise_index)[1]
 
     start = time.perf_counter()
-    program = jax.jit(jax.vmap(lane, axis_name=LANES_AXIS))
-    compiled = program.lower(keys[:width], index[:width]).compile()
+    over_devices = NamedSharding(Mesh(np.array(devices), ("devices",)), PartitionSpec("devices"))
+    program = jax.jit(
+        jax.vmap(lane, axis_name=LANES_AXIS),
+        in_shardings=(over_devices, over_devices),
+        out_shardings=over_devices,
+    )
+    compiled = program.lower(padded(keys[:width]), padded(index[:width])).compile()
     compiled_at, cpu = time.perf_counter(), time.process_time()
     parts = []
     for c in range(calls):
         part = slice(c * width, (c + 1) * width)
-        out = jax.block_until_ready(compiled(keys[part], index[part]))
+        out = jax.block_until_ready(compiled(padded(keys[part]), padded(index[part])))
         done = lanes[part]
         parts.append(Evaluation(*(np.asarray(x)[: len(done)] for x in out)))
         if on_part is not None:
