@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 from collections import deque
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -23,6 +24,7 @@ import perlin_rl.envs  # noqa: F401  (registers the gymnasium ids)
 from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL
 from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE
 from perlin_rl.experiments.config import SweepConfig
+from perlin_rl.experiments.config_parsing import build_sweep_config
 from perlin_rl.experiments.jax_engine import _check
 from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
 from perlin_rl.jax.ppo.trainer import train_many
@@ -298,6 +300,24 @@ def test_unknown_id_is_rejected() -> None:
 def test_the_jax_engine_accepts_the_mazes() -> None:
     config = SweepConfig(envs=list(MAZES), noises=["perlin", "white"], seeds=2)
     _check(config.runs(), config)
+
+
+@pytest.mark.parametrize("name", ["jax_maze_v1_static_scale", "jax_maze_v1_random_goal_scale"])
+def test_the_committed_maze_configs_pass_the_engines_check(name: str) -> None:
+    # Their envs are the suite's ids, "mazes/<task>", as the SB3 configs write them.
+    config = build_sweep_config(Path(__file__).parents[2] / "experiments" / f"{name}.yaml")
+    assert all(env.startswith("mazes/") for env in config.envs)
+    _check(config.runs(), config)
+
+
+def test_suite_ids_make_the_same_env() -> None:
+    for gym_id in MAZES:
+        task = gym_id.removeprefix("PerlinRL/")
+        env, _ = make_jax_env(f"mazes/{task}")
+        assert type(env) is type(make_jax_env(gym_id)[0])
+        assert env.random_goal == make_jax_env(gym_id)[0].random_goal
+    with pytest.raises(ValueError, match=r"unknown env 'mazes/Nope-v1'; suite 'mazes' holds"):
+        make_jax_env("mazes/Nope-v1")
 
 
 @pytest.mark.slow

@@ -81,7 +81,7 @@ def policy_std(config: SweepConfig) -> str:
 
 def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
     from perlin_rl.jax import JAX_NOISE_KINDS
-    from perlin_rl.jax.envs import JAX_ENV_IDS
+    from perlin_rl.jax.envs import JAX_ENV_IDS, jax_gym_id
 
     policy_kwargs = config.algo_kwargs.get("policy_kwargs") or {}
     sb3_only = sorted(key for key in config.algo_kwargs if key != "policy_kwargs")
@@ -92,7 +92,7 @@ def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
             f"algo_kwargs {sb3_only} are SB3 arguments; choose the local or ray backend for them"
         )
     for run in runs:
-        if run.env not in JAX_ENV_IDS:
+        if jax_gym_id(run.env) not in JAX_ENV_IDS:
             raise ValueError(
                 f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
             )

@@ -1,4 +1,4 @@
-"""The JAX envs by gymnasium id: `make_jax_env` and `JAX_ENV_IDS`.
+"""The JAX envs by env id: `make_jax_env` and `JAX_ENV_IDS`.
 
 The maze's module (which compiles the Point's MuJoCo model, from the `envs` extra) is imported
 only when a maze is asked for.
@@ -39,12 +39,25 @@ JAX_ENV_IDS: tuple[str, ...] = tuple(_ENVS)
 """The gymnasium ids that have a JAX version."""
 
 
-def make_jax_env(env_id: str) -> tuple[Environment, EnvParams]:
-    """Return a JAX env and its default parameters by its gymnasium id.
+def jax_gym_id(env_id: str) -> str:
+    """Return the gymnasium id of an env id as the harness takes it (`perlin_rl.envs` ids).
 
-    :param env_id: one of JAX_ENV_IDS
+    :param env_id: ``"<suite>/<task>"`` (``"mazes/MazeStatic-v1"``) or a gymnasium id
+    :raises ValueError: a suite prefix with a task the suite does not hold
     """
-    if env_id not in _ENVS:
+    from perlin_rl.envs.suites import resolve
+
+    suite, task = resolve(env_id)
+    return task if suite is None else suite.gym_id(task)
+
+
+def make_jax_env(env_id: str) -> tuple[Environment, EnvParams]:
+    """Return a JAX env and its default parameters.
+
+    :param env_id: one of JAX_ENV_IDS, or its ``"<suite>/<task>"`` id (``"mazes/MazeStatic-v1"``)
+    """
+    gym_id = jax_gym_id(env_id)
+    if gym_id not in _ENVS:
         raise ValueError(f"no JAX version of env {env_id!r}; choose one of: {', '.join(_ENVS)}")
-    env = _ENVS[env_id]()
+    env = _ENVS[gym_id]()
     return env, env.default_params
