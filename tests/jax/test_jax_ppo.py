@@ -1,3 +1,6 @@
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -244,3 +247,28 @@ def test_a_sweep_with_gsde_writes_both_programs_runs_to_the_store(tmp_path: Path
     start = [rows[f"{ENV}:{noise}:0", "eval", 0]["return_mean"] for noise in ("perlin", "gsde")]
     assert start[0] == pytest.approx(start[1], rel=1e-5)
     assert write_report(tmp_path, reps=50).is_file()
+
+
+_ON_TWO_DEVICES = """
+import sys
+import numpy as np
+from perlin_rl.jax.ppo.trainer import train_many
+import jax
+assert len(jax.local_devices()) == 2, jax.local_devices()
+runs = train_many("MountainCarContinuous-v0", ["perlin", "pink"], [3, 4, 5], max_lanes=3,
+                  timesteps=2048, eval_every=2048, eval_episodes=1)
+np.save(sys.argv[1], np.stack([np.asarray(x) for x in runs.evaluations]))
+"""
+
+
+def test_lanes_split_over_two_cpu_devices_give_the_same_numbers(tmp_path: Path) -> None:
+    # Calls of 3 lanes on 2 devices: each call padded to 4, its lanes split 2 and 2.
+    out = tmp_path / "two_devices.npy"
+    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2"}
+    subprocess.run([sys.executable, "-c", _ON_TWO_DEVICES, str(out)], env=env, check=True)
+    one = train_many(
+        ENV, ["perlin", "pink"], [3, 4, 5], max_lanes=3, timesteps=2048, eval_every=2048,
+        eval_episodes=1,
+    )  # fmt: skip
+    want = np.stack([np.asarray(x) for x in one.evaluations])
+    np.testing.assert_allclose(np.load(out), want, rtol=1e-4, atol=1e-4)
