@@ -261,6 +261,7 @@ np.save(sys.argv[1], np.stack([np.asarray(x) for x in runs.evaluations]))
 """
 
 
+@pytest.mark.slow
 def test_lanes_split_over_two_cpu_devices_give_the_same_numbers(tmp_path: Path) -> None:
     # Calls of 3 lanes on 2 devices: each call padded to 4, its lanes split 2 and 2.
     out = tmp_path / "two_devices.npy"
