@@ -59,6 +59,13 @@ def test_what_the_engine_cannot_run_is_refused(tmp_path: Path, change: dict, mes
         run_jax_sweep(config, tmp_path)
 
 
+def _stored(out: Path) -> tuple[str | None, dict[tuple[str, str, int], dict]]:
+    """Return a sweep store's engine and its records by (run id, kind, timestep)."""
+    with ResultsStore.in_dir(out, readonly=True) as store:
+        rows = {(r["run_id"], r["kind"], r["timestep"]): r for r in store.records()}
+        return store.get_meta("engine"), rows
+
+
 @pytest.mark.slow
 def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: Path) -> None:
     config = SweepConfig(
@@ -71,9 +78,8 @@ def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: P
     )
     summary = run_jax_sweep(config, tmp_path)
     assert (summary.complete, summary.total) == (4, 4)
-    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
-        assert store.get_meta("engine") == "jax"
-        rows = {(r["run_id"], r["kind"], r["timestep"]): r for r in store.records()}
+    engine, rows = _stored(tmp_path)
+    assert engine == "jax"
     run = {
         (noise, seed): f"{ENV}:{noise}:{seed}" for noise in ("perlin", "white") for seed in (0, 1)
     }
@@ -236,8 +242,7 @@ def test_a_sweep_with_gsde_writes_both_programs_runs_to_the_store(tmp_path: Path
     )
     summary = run_jax_sweep(config, tmp_path)
     assert (summary.complete, summary.total) == (2, 2)
-    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
-        rows = {(r["run_id"], r["kind"], r["timestep"]): r for r in store.records()}
+    _, rows = _stored(tmp_path)
     for noise in ("perlin", "gsde"):
         run = f"{ENV}:{noise}:0"
         assert {k[2] for k in rows if k[0] == run and k[1] == "eval"} == {0, 2048}
