@@ -10,8 +10,16 @@ from perlin_rl.experiments.config import SweepConfig
 from perlin_rl.experiments.jax_engine import lane_records, policy_std, run_jax_sweep
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.store import ResultsStore
+from perlin_rl.jax.ppo.algorithm import TrainStats, count_step
 from perlin_rl.jax.ppo.evaluation import Evaluation
-from perlin_rl.jax.ppo.trainer import LanePart, lane_width, ppo_settings, train_many
+from perlin_rl.jax.ppo.trainer import (
+    LanePart,
+    build_algorithm,
+    lane_width,
+    ppo_settings,
+    train_many,
+)
+from perlin_rl.metrics.smoothness import jerk_order, mean_squared_jerk
 
 ENV = "MountainCarContinuous-v0"
 
@@ -40,6 +48,45 @@ def test_train_records_are_the_differences_of_the_running_totals() -> None:
     assert (train[0].return_mean, train[0].success_rate, train[0].msj) == (25.0, 0.5, 0.1)
     # No episode ended in the second period: no return, but the jerk of its steps.
     assert train[1].return_mean is None and train[1].episodes == 0 and train[1].msj == 0.2
+
+
+@pytest.mark.parametrize("actions_are", ["acceleration", "velocity"])
+def test_training_jerks_are_the_metrics_jerks_within_episodes(actions_are: str) -> None:
+    import jax.numpy as jnp
+
+    rng = np.random.default_rng(3)
+    n_envs, dims, steps = 3, 2, 60
+    actions = rng.normal(size=(steps, n_envs, dims)).astype(np.float32)
+    dones = rng.random((steps, n_envs)) < 0.1
+    order = jerk_order(actions_are)
+    totals = TrainStats(
+        jnp.zeros(n_envs),
+        jnp.zeros((n_envs, dims)),
+        jnp.zeros((n_envs, dims)),
+        jnp.zeros(n_envs, jnp.int32),
+        *(jnp.zeros(()) for _ in range(5)),
+    )
+    for t in range(steps):
+        totals = count_step(
+            totals, actions[t], jnp.zeros(n_envs), dones[t], jnp.zeros(n_envs, bool), order
+        )
+    # The metric's jerks, episode by episode (a done step is its episode's last).
+    jerk_sum, jerk_count = 0.0, 0
+    for env in range(n_envs):
+        ends = np.flatnonzero(dones[:, env]) + 1
+        for episode in np.split(actions[:, env], ends):
+            if len(episode) > order:
+                n_jerks = len(episode) - order
+                jerk_sum += n_jerks * mean_squared_jerk(episode, actions_are=actions_are)
+                jerk_count += n_jerks
+    assert int(totals.jerk_count) == jerk_count
+    assert float(totals.jerk_sum) == pytest.approx(jerk_sum, rel=1e-5)
+
+
+def test_the_jerk_order_is_the_envs() -> None:
+    maze, _ = build_algorithm("mazes/MazeStatic-v1", ["white"], 4096, 2048)
+    car, _ = build_algorithm("MountainCarContinuous-v0", ["white"], 4096, 2048)
+    assert (maze.jerk_order, car.jerk_order) == (2, 1)
 
 
 @pytest.mark.parametrize(

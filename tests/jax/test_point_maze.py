@@ -19,6 +19,7 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 import pytest
+from scipy import stats
 
 import perlin_rl.envs  # noqa: F401  (registers the gymnasium ids)
 from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL
@@ -320,6 +321,12 @@ def test_suite_ids_make_the_same_env() -> None:
         make_jax_env("mazes/Nope-v1")
 
 
+def clipped_normal_second_moment(c: float) -> float:
+    """E[clip(Z, -c, c)^2] of a standard normal Z."""
+    inside = 2 * stats.norm.cdf(c) - 1
+    return inside - 2 * c * stats.norm.pdf(c) + c**2 * (1 - inside)
+
+
 @pytest.mark.slow
 def test_train_many_on_the_maze_is_finite_and_seeded() -> None:
     def train() -> Any:
@@ -347,3 +354,10 @@ def test_train_many_on_the_maze_is_finite_and_seeded() -> None:
     assert np.all((returns >= -0.1 - 1e-5) & (returns <= 1.0))
     # The two seeds' noisy evaluation episodes go different ways.
     assert not np.array_equal(np.asarray(ev.msj)[:, 0], np.asarray(ev.msj)[:, 1])
+    # The Point's actions are velocities: its jerk is the second difference of the executed
+    # actions (as the SB3 harness takes it). Untrained (mean about 0, std 1), white noise
+    # clipped to the box gives 6 Var(a) per dimension, 3 (v_forward + v_turn) over both;
+    # the first difference would give a third of it. 2 episodes of about 1000 steps: within 15 %.
+    expected = 3 * sum(clipped_normal_second_moment(c) for c in (1.0, 0.25))
+    white_start = np.asarray(ev.msj)[1, :, 0]
+    np.testing.assert_allclose(white_start, expected, rtol=0.15)

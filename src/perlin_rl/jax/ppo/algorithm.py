@@ -36,7 +36,8 @@ class TrainStats(NamedTuple):
 
     :ivar episode_return: (n_envs,) raw return of each env's episode so far
     :ivar last_action: (n_envs, d) the previous executed action
-    :ivar has_last: (n_envs,) whether the previous action is of the same episode
+    :ivar last_diff: (n_envs, d) the previous action's difference from the one before it
+    :ivar seen: (n_envs,) int32, the actions of each env's episode executed before this step
     :ivar episodes: the number of ended episodes
     :ivar return_sum: the sum of their returns
     :ivar successes: how many ended with `is_success`
@@ -46,7 +47,8 @@ class TrainStats(NamedTuple):
 
     episode_return: jax.Array
     last_action: jax.Array
-    has_last: jax.Array
+    last_diff: jax.Array
+    seen: jax.Array
     episodes: jax.Array
     return_sum: jax.Array
     successes: jax.Array
@@ -58,6 +60,26 @@ def _zero() -> jax.Array:
     return jnp.zeros((), jnp.float32)
 
 
+def squared_jerk(
+    executed: jax.Array, last_action: jax.Array, last_diff: jax.Array, order: int
+) -> tuple[jax.Array, jax.Array]:
+    """Return each env's squared jerk (mean over action dimensions) and the action difference.
+
+    The jerk is one finite difference of the actions when they are accelerations (order 1),
+    two when they are velocities (order 2), as `perlin_rl.metrics.JerkMeter` takes them; it
+    counts once `order` earlier actions of the same episode were executed.
+
+    :param executed: (n, d) this step's executed actions
+    :param last_action: (n, d) the previous step's
+    :param last_diff: (n, d) the previous step's difference from the one before it
+    :param order: 1 or 2 (`perlin_rl.metrics.jerk_order`)
+    :return: the squared jerks (n,) and this step's differences (n, d)
+    """
+    diff = executed - last_action
+    jerk = diff if order == 1 else diff - last_diff
+    return jnp.mean(jerk**2, axis=-1), diff
+
+
 class NoisyPPO(PPO):
     """PPO whose Gaussian policy draws eps from a `NoiseSwitch` instead of i.i.d. normals.
 
@@ -65,12 +87,15 @@ class NoisyPPO(PPO):
     :ivar norm_obs: normalise observations as VecNormalize
     :ivar norm_reward: normalise rewards as VecNormalize
     :ivar eval_episodes: episodes per evaluation, deterministic and noisy each
+    :ivar jerk_order: finite differences of the executed actions in their jerk: 1 for forces
+        and torques (accelerations), 2 for velocities (`perlin_rl.envs.actions_are`)
     """
 
     noise: NoiseSwitch = struct.field(pytree_node=False, default=None)
     norm_obs: bool = struct.field(pytree_node=False, default=True)
     norm_reward: bool = struct.field(pytree_node=False, default=True)
     eval_episodes: int = struct.field(pytree_node=False, default=10)
+    jerk_order: int = struct.field(pytree_node=False, default=1)
 
     @classmethod
     def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
@@ -102,7 +127,11 @@ class NoisyPPO(PPO):
         obs_shape = self.env.observation_space(self.env_params).shape
         n, d = self.num_envs, self.noise.n_dims
         stats = TrainStats(
-            jnp.zeros(n), jnp.zeros((n, d)), jnp.zeros(n, bool), *(_zero() for _ in range(5))
+            jnp.zeros(n),
+            jnp.zeros((n, d)),
+            jnp.zeros((n, d)),
+            jnp.zeros(n, jnp.int32),
+            *(_zero() for _ in range(5)),
         )
         return {
             "noise_state": self.noise.init(rng, n, 0),
@@ -188,7 +217,9 @@ class NoisyPPO(PPO):
             both = self.critic.apply(params["critic"], jnp.concatenate([ts.last_obs, final_obs]))
             value, bootstrap = both[: self.num_envs], both[self.num_envs :]
             scaled = scaled + self.gamma * bootstrap * (truncated & ~terminated)
-            stats = _count(ts.stats, executed, reward, done, info["is_success"])
+            stats = count_step(
+                ts.stats, executed, reward, done, info["is_success"], self.jerk_order
+            )
             transition = Trajectory(
                 ts.last_obs, action, gaussian_log_prob(mean, log_std, action), scaled, value, done
             )
@@ -246,18 +277,35 @@ class NoisyPPO(PPO):
         return ts.replace(agent_ts=ts.agent_ts.apply_gradients(grads=grads))
 
 
-def _count(
-    stats: TrainStats, executed: jax.Array, reward: jax.Array, done: jax.Array, success: jax.Array
+def count_step(
+    stats: TrainStats,
+    executed: jax.Array,
+    reward: jax.Array,
+    done: jax.Array,
+    success: jax.Array,
+    jerk_order: int,
 ) -> TrainStats:
+    """Add one step of every env to the running totals of the training episodes.
+
+    :param stats: the totals so far
+    :param executed: (n_envs, d) the step's executed (clipped) actions
+    :param reward: (n_envs,) raw rewards
+    :param done: (n_envs,) whether the step ended the episode
+    :param success: (n_envs,) the step's `is_success`
+    :param jerk_order: 1 or 2, see `squared_jerk`
+    :return: the new totals
+    """
     episode_return = stats.episode_return + reward
-    jerk = jnp.mean((executed - stats.last_action) ** 2, axis=-1)
+    jerk, diff = squared_jerk(executed, stats.last_action, stats.last_diff, jerk_order)
+    counted = stats.seen >= jerk_order
     return TrainStats(
         episode_return=jnp.where(done, 0.0, episode_return),
         last_action=executed,
-        has_last=~done,
+        last_diff=diff,
+        seen=jnp.where(done, 0, stats.seen + 1),
         episodes=stats.episodes + done.sum(),
         return_sum=stats.return_sum + jnp.where(done, episode_return, 0.0).sum(),
         successes=stats.successes + (done & success).sum(),
-        jerk_sum=stats.jerk_sum + jnp.where(stats.has_last, jerk, 0.0).sum(),
-        jerk_count=stats.jerk_count + stats.has_last.sum(),
+        jerk_sum=stats.jerk_sum + jnp.where(counted, jerk, 0.0).sum(),
+        jerk_count=stats.jerk_count + counted.sum(),
     )

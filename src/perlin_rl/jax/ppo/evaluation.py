@@ -11,7 +11,7 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 
-from perlin_rl.jax.ppo.algorithm import NoisyPPO
+from perlin_rl.jax.ppo.algorithm import NoisyPPO, squared_jerk
 from perlin_rl.jax.ppo.normalisation import normalize_obs
 
 
@@ -52,6 +52,7 @@ class _Rollout(NamedTuple):
     returns: jax.Array
     success: jax.Array
     last_action: jax.Array
+    last_diff: jax.Array
     jerk_sum: jax.Array
     jerk_count: jax.Array
 
@@ -73,6 +74,7 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
         zeros,
         zeros,
         jnp.zeros((n, algo.noise.n_dims)),
+        jnp.zeros((n, algo.noise.n_dims)),
         zeros,
         zeros,
     )
@@ -89,8 +91,8 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
             jax.random.split(key, n), r.env_state, executed, algo.env_params
         )
         done = terminated | truncated
-        has_jerk = r.active & (t > 0)
-        jerk = jnp.mean((executed - r.last_action) ** 2, axis=-1)
+        has_jerk = r.active & (t >= algo.jerk_order)
+        jerk, diff = squared_jerk(executed, r.last_action, r.last_diff, algo.jerk_order)
         return _Rollout(
             next_obs,
             env_state,
@@ -99,6 +101,7 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
             r.returns + jnp.where(r.active, reward, 0.0),
             jnp.where(r.active & done & info["is_success"], 1.0, r.success),
             executed,
+            diff,
             r.jerk_sum + jnp.where(has_jerk, jerk, 0.0),
             r.jerk_count + has_jerk,
         ), None

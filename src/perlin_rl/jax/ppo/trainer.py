@@ -23,12 +23,14 @@ from perlin_rl.envs.presets import (
     preset,
     table,
 )
+from perlin_rl.envs.suites import actions_are
 from perlin_rl.jax.base import LANES_AXIS
 from perlin_rl.jax.envs import make_jax_env
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
 from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
 from perlin_rl.jax.ppo.gsde import GSDEPPO, GSDEMatrices
 from perlin_rl.jax.registry import NoiseSwitch, make_jax_noise
+from perlin_rl.metrics.smoothness import jerk_order
 from perlin_rl.noise import GSDE, check_exploration
 from perlin_rl.noise.registry import DEFAULT_SDE_SAMPLE_FREQ
 from perlin_rl.policy_std import check_std
@@ -170,6 +172,7 @@ def build_algorithm(
         eval_freq=eval_freq,
         noise=noise,
         eval_episodes=eval_episodes,
+        jerk_order=jerk_order(actions_are(env_id)),
         **settings,
     )
     return algo.replace(eval_callback=evaluate), {**settings, "eval_freq": eval_freq}
