@@ -52,23 +52,15 @@ def test_train_records_are_the_differences_of_the_running_totals() -> None:
 
 @pytest.mark.parametrize("actions_are", ["acceleration", "velocity"])
 def test_training_jerks_are_the_metrics_jerks_within_episodes(actions_are: str) -> None:
-    import jax.numpy as jnp
-
     rng = np.random.default_rng(3)
     n_envs, dims, steps = 3, 2, 60
     actions = rng.normal(size=(steps, n_envs, dims)).astype(np.float32)
     dones = rng.random((steps, n_envs)) < 0.1
     order = jerk_order(actions_are)
-    totals = TrainStats(
-        jnp.zeros(n_envs),
-        jnp.zeros((n_envs, dims)),
-        jnp.zeros((n_envs, dims)),
-        jnp.zeros(n_envs, jnp.int32),
-        *(jnp.zeros(()) for _ in range(5)),
-    )
+    totals = TrainStats.start(n_envs, dims)
     for t in range(steps):
         totals = count_step(
-            totals, actions[t], jnp.zeros(n_envs), dones[t], jnp.zeros(n_envs, bool), order
+            totals, actions[t], np.zeros(n_envs), dones[t], np.zeros(n_envs, bool), order
         )
     # The metric's jerks, episode by episode (a done step is its episode's last).
     jerk_sum, jerk_count = 0.0, 0

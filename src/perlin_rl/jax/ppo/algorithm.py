@@ -55,9 +55,16 @@ class TrainStats(NamedTuple):
     jerk_sum: jax.Array
     jerk_count: jax.Array
 
-
-def _zero() -> jax.Array:
-    return jnp.zeros((), jnp.float32)
+    @classmethod
+    def start(cls, n_envs: int, n_dims: int) -> TrainStats:
+        """Return the totals before the first step of `n_envs` envs with `n_dims` actions."""
+        return cls(
+            jnp.zeros(n_envs),
+            jnp.zeros((n_envs, n_dims)),
+            jnp.zeros((n_envs, n_dims)),
+            jnp.zeros(n_envs, jnp.int32),
+            *(jnp.zeros((), jnp.float32) for _ in range(5)),
+        )
 
 
 def squared_jerk(
@@ -125,18 +132,11 @@ class NoisyPPO(PPO):
     def initialize_exploration_state(self, rng: jax.Array) -> dict[str, Any]:
         """Noise (branch 0 until `train_lane` sets it), VecNormalize and the episode totals."""
         obs_shape = self.env.observation_space(self.env_params).shape
-        n, d = self.num_envs, self.noise.n_dims
-        stats = TrainStats(
-            jnp.zeros(n),
-            jnp.zeros((n, d)),
-            jnp.zeros((n, d)),
-            jnp.zeros(n, jnp.int32),
-            *(_zero() for _ in range(5)),
-        )
+        n = self.num_envs
         return {
             "noise_state": self.noise.init(rng, n, 0),
             "norm": init_norm(obs_shape, n),
-            "stats": stats,
+            "stats": TrainStats.start(n, self.noise.n_dims),
         }
 
     def train_lane(self, rng: jax.Array, noise_index: jax.Array) -> tuple[Any, Any]:
