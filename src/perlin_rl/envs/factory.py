@@ -5,7 +5,8 @@ Dict observations are flattened for MlpPolicy; normalisation follows the suite's
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import inspect
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -16,6 +17,42 @@ from perlin_rl.envs.presets import normalization
 from perlin_rl.envs.suites import SUITES, Suite, resolve, suite_of
 from perlin_rl.envs.wrappers import SuccessInfo
 from perlin_rl.silencers import glfw_display_error_ignored, import_notices_dropped
+
+_NOT_BY_GYM_MAKE = ("pybullet", "metaworld")
+
+
+def check_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> None:
+    """Check that an env takes these keyword arguments, without building it.
+
+    The names are checked against the signature of the env's gymnasium entry point (and
+    ``gymnasium.make``'s own); an entry point taking ``**kwargs``, or an id not yet in
+    gymnasium's registry (dm_control's, registered when the env is built), is not checked here.
+
+    :param env_id: ``"<suite>/<task>"`` or any gymnasium id.
+    :param env_kwargs: keyword arguments of ``gymnasium.make``.
+    :raises ValueError: pybullet and metaworld envs with any, or a name the env does not take,
+        naming the ones it takes.
+    """
+    if not env_kwargs:
+        return
+    suite, task = resolve(env_id)
+    if suite is not None and suite.name in _NOT_BY_GYM_MAKE:
+        raise ValueError(f"suite '{suite.name}' takes no env_kwargs, got: {', '.join(env_kwargs)}")
+    gym_id = task if suite is None else suite.gym_id(task)
+    if gym_id not in gym.registry:
+        return
+    entry = gym.spec(gym_id).entry_point
+    creator = gym.envs.registration.load_env_creator(entry) if isinstance(entry, str) else entry
+    taken = [inspect.signature(creator).parameters, inspect.signature(gym.make).parameters]
+    if any(p.kind is p.VAR_KEYWORD for p in taken[0].values()):
+        return
+    names = [n for params in taken for n, p in params.items() if p.kind is p.POSITIONAL_OR_KEYWORD]
+    names = [n for n in names if n != "id"]
+    for key in env_kwargs:
+        if key not in names:
+            raise ValueError(
+                f"env '{env_id}' takes no env_kwarg '{key}'; choose one of: {', '.join(names)}"
+            )
 
 
 def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]) -> gym.Env:
@@ -29,8 +66,6 @@ def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]
                 f"ids: {known}"
             ) from err
     suite.check_installed()
-    if suite.name in ("pybullet", "metaworld") and env_kwargs:
-        raise ValueError(f"suite '{suite.name}' takes no env_kwargs, got: {', '.join(env_kwargs)}")
     if suite.name == "pybullet":
         from perlin_rl.envs.pybullet_compat import make_bullet_env
 
@@ -60,11 +95,12 @@ def make_single_env(env_id: str, seed: int = 0, **env_kwargs: Any) -> gym.Env:
         seeded by its first ``reset(seed=...)``, which the VecEnv of :func:`make_env` does.
     :param env_kwargs: keyword arguments of ``gymnasium.make`` (none for pybullet and
         metaworld, which are not built by it).
-    :raises ValueError: an unknown env id, listing the suites' ids, or env_kwargs for pybullet
-        or metaworld.
+    :raises ValueError: an unknown env id, listing the suites' ids, or env_kwargs the env does
+        not take (:func:`check_env_kwargs`).
     :raises ImportError: a suite's dependency missing, naming the ``pip install``.
     """
     suite, task = resolve(env_id)
+    check_env_kwargs(env_id, env_kwargs)
     env = _build(suite, task, seed, env_kwargs)
     if isinstance(env.observation_space, gym.spaces.Dict):
         env = gym.wrappers.FlattenObservation(env)

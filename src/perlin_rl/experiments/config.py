@@ -14,7 +14,15 @@ import re
 from collections.abc import Mapping
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from perlin_rl.experiments.ppo_arguments import (
     check_ppo_ranges,
@@ -125,6 +133,9 @@ class RunSettings(BaseModel):
     :param samples: the reading of appendix C's "number samples (n_steps)": "total" (the
         rollout's total over the envs) or "per_env" (SB3's per-env n_steps), see
         `perlin_rl.envs.preset`
+    :param env_kwargs: keyword arguments of `gymnasium.make` for every env of the run,
+        training and evaluation (e.g. `{"contacts": false}` for the v1 mazes); left out of
+        the config's JSON while empty, so stores made before it existed keep their hash
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -137,6 +148,14 @@ class RunSettings(BaseModel):
     normalize: bool | None = None
     save_model: bool = False
     samples: str = "total"
+    env_kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @model_serializer(mode="wrap")
+    def _drop_empty_env_kwargs(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        document = handler(self)
+        if not document.get("env_kwargs"):
+            document.pop("env_kwargs", None)
+        return document
 
     @field_validator("timesteps", "eval_every", mode="before")
     @classmethod
@@ -197,6 +216,13 @@ class RunConfig(RunSettings):
     def _check_env(cls, env: str) -> str:
         check_env(env)
         return env
+
+    @model_validator(mode="after")
+    def _check_env_kwargs(self) -> RunConfig:
+        from perlin_rl.envs.factory import check_env_kwargs
+
+        check_env_kwargs(self.env, self.env_kwargs)
+        return self
 
     @model_validator(mode="after")
     def _check_policy_for_noise(self) -> RunConfig:
@@ -301,6 +327,10 @@ class SweepConfig(RunSettings):
     def _check_grid(self) -> SweepConfig:
         if not self.all_envs():
             raise ValueError("a sweep needs at least one env: give suites or envs")
+        from perlin_rl.envs.factory import check_env_kwargs
+
+        for env in self.all_envs():
+            check_env_kwargs(env, self.env_kwargs)
         names = [noise.name for noise in self.noises]
         if len(set(names)) != len(names):
             raise ValueError(f"noise names must be distinct, got {names}")

@@ -91,6 +91,12 @@ def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
             f"the jax engine trains the suite preset (with algo_kwargs.policy_kwargs.std); "
             f"algo_kwargs {sb3_only} are SB3 arguments; choose the local or ray backend for them"
         )
+    if config.env_kwargs:
+        raise ValueError(
+            "the jax engine builds its envs without env_kwargs, got: "
+            f"{', '.join(config.env_kwargs)}; choose the local or ray backend for them (its "
+            "Point mazes are the v1 mazes with contacts off)"
+        )
     for run in runs:
         if jax_gym_id(run.env) not in JAX_ENV_IDS:
             raise ValueError(

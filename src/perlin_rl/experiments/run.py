@@ -78,13 +78,18 @@ def run_training(
     torch.set_num_threads(1)
 
     train_env = make_env(
-        config.env, n_envs=config.n_envs, seed=config.seed, normalize=config.normalize
+        config.env,
+        n_envs=config.n_envs,
+        seed=config.seed,
+        normalize=config.normalize,
+        env_kwargs=config.env_kwargs,
     )
     eval_env = make_env(
         config.env,
         n_envs=min(config.n_envs, config.eval_episodes),
         seed=config.seed + EVAL_SEED_OFFSET,
         normalize=config.normalize,
+        env_kwargs=config.env_kwargs,
     )
     if isinstance(eval_env, VecNormalize):
         # Evaluation uses the training statistics (synced before each evaluation), raw rewards.

@@ -57,6 +57,8 @@ class CornerMazeV1(MujocoMazeEnv):
     :param random_goal: draw the goal corner each episode.
     :param observe_goal: append the goal's position to the observation; None: only with
         ``random_goal``.
+    :param contacts: MuJoCo's contacts on (as upstream); False: off, the jax engine's physics
+        (:class:`.env.MujocoMazeEnv`).
     :param render_mode: None or ``"rgb_array"``.
     """
 
@@ -64,6 +66,7 @@ class CornerMazeV1(MujocoMazeEnv):
         self,
         random_goal: bool = False,
         observe_goal: bool | None = None,
+        contacts: bool = True,
         render_mode: str | None = None,
     ) -> None:
         self.random_goal = random_goal
@@ -71,7 +74,9 @@ class CornerMazeV1(MujocoMazeEnv):
         names = tuple(CORNERS) if random_goal else ("top_right",)
         self.corner_tasks = {name: corner_task(name) for name in names}
         self.corner = "top_right"
-        super().__init__("Point", corner_task("top_right"), render_mode=render_mode)
+        super().__init__(
+            "Point", corner_task("top_right"), contacts=contacts, render_mode=render_mode
+        )
         self.actions_are = "velocity"
 
     def _obs(self) -> np.ndarray:

@@ -56,6 +56,10 @@ class MujocoMazeEnv(gym.Env):
         distance to the goal over the scale) instead of ``version``.
     :param scale: the cell size; None: upstream's for this agent and task.
     :param restitution: the Point's wall bounce (upstream's 0.8).
+    :param contacts: MuJoCo's contacts (the floor's friction, the agent pressing into walls,
+        blocks and balls), as upstream; False switches them off (``mjDSBL_CONTACT``), which for
+        the Point leaves its manual wall collision and a contact-free physics step: the step of
+        the jax engine's Point maze (``perlin_rl.jax.envs.point_maze``).
     :param render_mode: None or ``"rgb_array"`` (a top-down picture, :mod:`.render`).
     """
 
@@ -69,6 +73,7 @@ class MujocoMazeEnv(gym.Env):
         dense: bool = False,
         scale: float | None = None,
         restitution: float = RESTITUTION,
+        contacts: bool = True,
         render_mode: str | None = None,
     ) -> None:
         if agent not in AGENT_SPECS:
@@ -94,6 +99,9 @@ class MujocoMazeEnv(gym.Env):
         self.actions_are = self.agent.actions_are
         self.maze = build_maze(agent, spec, self.scale)
         self.model = mujoco.MjModel.from_xml_string(self.maze.xml)
+        self.contacts = contacts
+        if not contacts:
+            self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self.data = mujoco.MjData(self.model)
         self.init_qpos = self.model.qpos0.copy()
         self.init_qvel = np.zeros(self.model.nv)
