@@ -92,3 +92,19 @@ def test_bad_ids():
         make_env("metaworld/reach-v3", env_kwargs={"render_mode": "human"})
     with pytest.raises(ValueError, match="n_envs=0"):
         make_env("Pendulum-v1", n_envs=0)
+    with pytest.raises(
+        ValueError, match="env 'Pendulum-v1' takes no env_kwarg 'gravity'; choose one of: render_"
+    ):
+        make_env("Pendulum-v1", env_kwargs={"gravity": 9.0})
+
+
+def test_env_kwargs_reach_every_env_and_gymnasium_make_takes_its_own():
+    venv = make_env(
+        "mazes/MazeStatic-v1", n_envs=2, normalize=False, env_kwargs={"contacts": False}
+    )
+    assert [env.unwrapped.contacts for env in venv.envs] == [False, False]
+    short = make_env("Pendulum-v1", n_envs=1, env_kwargs={"max_episode_steps": 3, "g": 1.0})
+    short.reset()
+    assert short.envs[0].unwrapped.g == 1.0
+    dones = [short.step(np.zeros((1, 1), dtype=np.float32))[2][0] for _ in range(3)]
+    assert dones == [False, False, True]

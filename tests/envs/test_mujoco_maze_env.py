@@ -180,6 +180,22 @@ def test_corner_maze_v1_static_and_random_goal():
     assert random.reset(seed=3)[1]["goal"] == info["goal"]
 
 
+def test_contacts_off_leaves_the_manual_collision_alone():
+    # Upstream's Point touches the floor (and the walls); with contacts off MuJoCo finds none,
+    # while the manual collision still holds the point in the maze.
+    on, off = CornerMazeV1(), CornerMazeV1(contacts=False)
+    seen = {True: 0, False: 0}
+    for env in (on, off):
+        env.reset(seed=0)
+        for _ in range(200):
+            env.step(np.array([1.0, 0.05]))
+            seen[env.contacts] += env.data.ncon
+        x, y = env.data.qpos[:2]
+        xmin, xmax, ymin, ymax = xy_limits(env.task.structure, env.scale)
+        assert xmin < x < xmax and ymin < y < ymax
+    assert seen[True] > 0 and seen[False] == 0
+
+
 def test_corner_maze_v1_goal_reached():
     env = CornerMazeV1()
     _at(env, (23.7, 24.0))

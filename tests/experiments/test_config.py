@@ -96,6 +96,19 @@ def test_the_hash_is_stable_and_sensitive():
     assert config_hash(one) == config_hash(two)
 
 
+def test_env_kwargs_reach_every_run_and_stay_out_of_the_json_while_empty():
+    # Left out while empty: the sweep and run hashes of stores made before env_kwargs existed
+    # stay what they were (tests/experiments/test_committed_stores.py resumes them).
+    plain = validate(SweepConfig, GRID)
+    assert "env_kwargs" not in plain.model_dump(mode="json")
+    assert "env_kwargs" not in plain.runs()[0].resolved()["config"]
+    slow = validate(SweepConfig, {**GRID, "env_kwargs": {"goal_velocity": 0.1}})
+    assert slow.model_dump(mode="json")["env_kwargs"] == {"goal_velocity": 0.1}
+    assert all(run.env_kwargs == {"goal_velocity": 0.1} for run in slow.runs())
+    assert slow.runs()[0].resolved()["config"]["env_kwargs"] == {"goal_velocity": 0.1}
+    assert config_hash(slow.model_dump(mode="json")) != config_hash(plain.model_dump(mode="json"))
+
+
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
@@ -120,6 +133,11 @@ def test_the_hash_is_stable_and_sensitive():
         ({"noises": [{"kind": "perlin", "noise_kwargs": {"speed": 1}}]}, "speed"),
         ({"noises": [{"kind": "gsde", "noise_kwargs": {"k_speed": 1}}]}, "sde_sample_freq"),
         ({"noises": ["white", "white"]}, "noise names must be distinct"),
+        (
+            {"env_kwargs": {"goal_velocty": 0.1}},
+            "env 'MountainCarContinuous-v0' takes no env_kwarg 'goal_velocty'; choose one of: "
+            "render_mode, goal_velocity, max_episode_steps",
+        ),
     ],
 )
 def test_bad_values_name_the_key_and_the_choices(changes, message):

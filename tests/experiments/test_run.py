@@ -58,3 +58,15 @@ def test_a_budget_off_the_rollout_grid_ends_the_curve_in_one_final_evaluation():
     config = validate(RunConfig, {**CONFIG, "timesteps": 1000, "save_model": False})
     records = run_training(config, None)
     assert [r.timestep for r in records if r.kind == "eval"] == [0, 512, 1024]
+
+
+def test_env_kwargs_build_the_training_and_evaluation_envs():
+    # A 20-step time limit: 4 envs x 256 steps end 4 x 12 training episodes, where the
+    # registry's 999 steps would end none; each evaluation episode is 20 steps of -0.1 a^2 <= 0.
+    config = validate(
+        RunConfig,
+        {**CONFIG, "save_model": False, "env_kwargs": {"max_episode_steps": 20}},
+    )
+    records = run_training(config, None)
+    assert sum(r.episodes for r in records if r.kind == "train") == 48
+    assert all(-2.0 <= r.return_mean <= 0.0 for r in records if r.kind == "eval")

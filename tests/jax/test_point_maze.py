@@ -16,7 +16,6 @@ from typing import Any
 import gymnasium as gym
 import jax
 import jax.numpy as jnp
-import mujoco
 import numpy as np
 import pytest
 from scipy import stats
@@ -50,10 +49,7 @@ def jitted(env_id: str, x64: bool = False) -> tuple[Any, Any, Callable, Callable
 
 
 def mujoco_env(env_id: str, contacts: bool) -> gym.Env:
-    env = gym.make(env_id)
-    if not contacts:
-        env.unwrapped.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
-    return env
+    return gym.make(env_id, contacts=contacts)
 
 
 def synced_state(env_id: str, reference: gym.Env, key: int, x64: bool = False) -> Any:
