@@ -196,6 +196,18 @@ def test_contacts_off_leaves_the_manual_collision_alone():
     assert seen[True] > 0 and seen[False] == 0
 
 
+def test_unobserved_velocities_are_zeros_and_change_nothing_else():
+    seen, blind = CornerMazeV1(), CornerMazeV1(observe_velocity=False)
+    a, _ = seen.reset(seed=1)
+    b, _ = blind.reset(seed=1)
+    for _ in range(50):
+        np.testing.assert_array_equal(b[3:6], 0.0)
+        np.testing.assert_array_equal(np.delete(a, [3, 4, 5]), np.delete(b, [3, 4, 5]))
+        a, *_ = seen.step(np.array([1.0, 0.1]))
+        b, *_ = blind.step(np.array([1.0, 0.1]))
+    assert np.abs(a[3:6]).max() > 0.0
+
+
 def test_corner_maze_v1_goal_reached():
     env = CornerMazeV1()
     _at(env, (23.7, 24.0))

@@ -59,6 +59,9 @@ class CornerMazeV1(MujocoMazeEnv):
         ``random_goal``.
     :param contacts: MuJoCo's contacts on (as upstream); False: off, the jax engine's physics
         (:class:`.env.MujocoMazeEnv`).
+    :param observe_velocity: the Point's velocities ``(vx, vy, vheading)`` in the observation,
+        as upstream; False writes zeros there (same shape), so that the policy cannot sense the
+        walls' contact kicks through them.
     :param render_mode: None or ``"rgb_array"``.
     """
 
@@ -67,9 +70,11 @@ class CornerMazeV1(MujocoMazeEnv):
         random_goal: bool = False,
         observe_goal: bool | None = None,
         contacts: bool = True,
+        observe_velocity: bool = True,
         render_mode: str | None = None,
     ) -> None:
         self.random_goal = random_goal
+        self.observe_velocity = observe_velocity
         self.observe_goal = random_goal if observe_goal is None else observe_goal
         names = tuple(CORNERS) if random_goal else ("top_right",)
         self.corner_tasks = {name: corner_task(name) for name in names}
@@ -81,6 +86,8 @@ class CornerMazeV1(MujocoMazeEnv):
 
     def _obs(self) -> np.ndarray:
         obs = super()._obs()
+        if not self.observe_velocity:
+            obs[3:6] = 0.0
         if self.observe_goal:
             return np.concatenate([obs, self.goals[0][:2]])
         return obs
