@@ -8,7 +8,8 @@ acts: the torso is a free planar rigid body whose centre of mass sits off the jo
 the spin is constant and the origin accelerates by `spin^2 R(heading) com` (the centripetal
 pull of the off-centre mass), integrated with the same RK4. MuJoCo's contacts (the floor's
 friction, switched on and off by the rounding of the sphere's height, and the sphere and arrow
-pressing into walls) are not reproduced; docs/jax.md says how often they act and by how much.
+pressing into walls) are not reproduced: this is the gymnasium env built with `contacts=False`,
+which PPO learns far less often than the env with contacts (docs/jax.md, docs/results.md).
 """
 
 from __future__ import annotations
