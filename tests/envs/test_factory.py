@@ -108,3 +108,21 @@ def test_env_kwargs_reach_every_env_and_gymnasium_make_takes_its_own():
     assert short.envs[0].unwrapped.g == 1.0
     dones = [short.step(np.zeros((1, 1), dtype=np.float32))[2][0] for _ in range(3)]
     assert dones == [False, False, True]
+
+
+class _KeywordOnlyEnv(gym.Env):
+    def __init__(self, *, size: int = 1) -> None:
+        self.size = size
+        self.observation_space = gym.spaces.Box(-1.0, 1.0, (size,))
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (1,))
+
+
+def test_keyword_only_arguments_of_an_entry_point_are_taken():
+    gym.register("PerlinRLTest/KeywordOnly-v0", entry_point=_KeywordOnlyEnv)
+    try:
+        env = make_single_env("PerlinRLTest/KeywordOnly-v0", size=3)
+        assert env.unwrapped.size == 3
+        with pytest.raises(ValueError, match="takes no env_kwarg 'width'; choose one of: size,"):
+            make_single_env("PerlinRLTest/KeywordOnly-v0", width=3)
+    finally:
+        del gym.registry["PerlinRLTest/KeywordOnly-v0"]

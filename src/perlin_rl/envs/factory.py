@@ -46,8 +46,8 @@ def check_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> None:
     taken = [inspect.signature(creator).parameters, inspect.signature(gym.make).parameters]
     if any(p.kind is p.VAR_KEYWORD for p in taken[0].values()):
         return
-    names = [n for params in taken for n, p in params.items() if p.kind is p.POSITIONAL_OR_KEYWORD]
-    names = [n for n in names if n != "id"]
+    by_name = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    names = [n for params in taken for n, p in params.items() if p.kind in by_name and n != "id"]
     for key in env_kwargs:
         if key not in names:
             raise ValueError(
