@@ -299,7 +299,15 @@ def test_the_jax_engine_accepts_the_mazes() -> None:
     _check(config.runs(), config)
 
 
-@pytest.mark.parametrize("name", ["jax_maze_v1_static_scale", "jax_maze_v1_random_goal_scale"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "jax_maze_v1_static_scale",
+        "jax_maze_v1_random_goal_scale",
+        "jax_maze_v1_static_scale_gsde",
+        "jax_maze_v1_random_goal_scale_gsde",
+    ],
+)
 def test_the_committed_maze_configs_pass_the_engines_check(name: str) -> None:
     # Their envs are the suite's ids, "mazes/<task>", as the SB3 configs write them.
     config = build_sweep_config(Path(__file__).parents[2] / "experiments" / f"{name}.yaml")
