@@ -5,6 +5,9 @@
 #       --out results/jax_maze_v1_random_goal_scale
 # Reading of appendix C's n_steps: per_env, the one under which white noise fails on
 # MountainCar as figure 6a shows (issue 11 run 1, docs/results.md); total is not run here.
+# The contact-free physics is explicit since one id means one physics in every engine (issue 24):
+# these runs trained on the jax engine's Point without MuJoCo's contacts.
+env_kwargs: {contacts: false}
 envs: [mazes/MazeRandomGoal-v1]
 seeds: 50
 timesteps: 1000000

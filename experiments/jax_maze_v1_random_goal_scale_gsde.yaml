@@ -6,6 +6,9 @@
 # jax_maze_v1_random_goal_scale.yaml (a store of its own, so that one keeps resuming).
 #   perlin-rl sweep --config experiments/jax_maze_v1_random_goal_scale_gsde.yaml --backend jax \
 #       --out results/jax_maze_v1_random_goal_scale_gsde
+# The contact-free physics is explicit since one id means one physics in every engine (issue 24):
+# these runs trained on the jax engine's Point without MuJoCo's contacts.
+env_kwargs: {contacts: false}
 envs: [mazes/MazeRandomGoal-v1]
 seeds: 50
 timesteps: 1000000

@@ -86,7 +86,15 @@ def test_the_jerk_order_is_the_envs() -> None:
     [
         ({"envs": ["Pendulum-v1"]}, "no JAX version; choose one of: MountainCarContinuous-v0"),
         ({"algo_kwargs": {"n_epochs": 3}}, "choose the local or ray backend"),
-        ({"env_kwargs": {"goal_velocity": 0.1}}, "builds its envs without env_kwargs, got: goal_v"),
+        (
+            {"env_kwargs": {"goal_velocity": 0.1}},
+            r"of 'MountainCarContinuous-v0' takes no env_kwarg goal_velocity; choose one of: "
+            r"\(none\), or the local or ray backend",
+        ),
+        (
+            {"envs": ["mazes/MazeStatic-v1"], "env_kwargs": {"render_mode": "rgb_array"}},
+            "no env_kwarg render_mode; choose one of: observe_goal, contacts, observe_velocity",
+        ),
         (
             {"algo_kwargs": {"policy_kwargs": {"std": "softplus", "log_std_init": -1.0}}},
             r"algo_kwargs \['policy_kwargs.log_std_init'\] are SB3 arguments; choose the local",

@@ -1,8 +1,10 @@
 """The JAX v1 mazes against the MuJoCo env (`PerlinRL/MazeStatic-v1`, `MazeRandomGoal-v1`).
 
-The JAX step is MuJoCo's physics with no contact acting (docs/jax.md), so whole episodes are
-compared with the gymnasium env whose MuJoCo contacts are switched off, and single steps from
-the real env's state with the real env wherever its contacts did not act.
+With contacts (the default) the JAX env steps MuJoCo's C physics on the host: whole episodes
+equal the gymnasium env bit for bit in float64. With `contacts=False` the step is MuJoCo's
+physics with no contact acting, in closed form (docs/jax.md): whole episodes are compared with
+the gymnasium env whose MuJoCo contacts are switched off, and single steps from the real env's
+state with the real env wherever its contacts did not act.
 """
 
 from __future__ import annotations
@@ -41,20 +43,33 @@ STEP_ATOL = 1e-4
 
 
 @functools.cache
-def jitted(env_id: str, x64: bool = False) -> tuple[Any, Any, Callable, Callable]:
-    """The JAX env, its params and its jitted step and reset, compiled once per id and dtype."""
+def jitted(
+    env_id: str, x64: bool = False, contacts: bool = False
+) -> tuple[Any, Any, Callable, Callable]:
+    """The JAX env, its params and its jitted step and reset, once per id, dtype and physics."""
     with jax.enable_x64(x64):
-        env, params = make_jax_env(env_id)
+        env, params = make_jax_env(env_id, contacts=contacts)
     return env, params, jax.jit(env.step), jax.jit(env.reset)
+
+
+@pytest.fixture
+def x64() -> Any:
+    """Float64 for the whole process: the host physics' callback runs on XLA's threads, which
+    do not see `jax.enable_x64`'s thread-local context."""
+    jax.config.update("jax_enable_x64", True)
+    yield
+    jax.config.update("jax_enable_x64", False)
 
 
 def mujoco_env(env_id: str, contacts: bool) -> gym.Env:
     return gym.make(env_id, contacts=contacts)
 
 
-def synced_state(env_id: str, reference: gym.Env, key: int, x64: bool = False) -> Any:
-    """The JAX state of the MuJoCo env's current state (and goal)."""
-    _, params, _, reset = jitted(env_id, x64)
+def synced_state(
+    env_id: str, reference: gym.Env, key: int, x64: bool = False, contacts: bool = False
+) -> Any:
+    """The JAX state of the MuJoCo env's state just after its reset (and its goal)."""
+    _, params, _, reset = jitted(env_id, x64, contacts)
     _, state = reset(jax.random.key(key), params)
     ref = reference.unwrapped
     return state.replace(
@@ -86,6 +101,75 @@ def wall_seeking_action(rng: np.random.Generator, t: int) -> np.ndarray:
     if (t // 40) % 2 == 0:
         return np.array([1.2, rng.uniform(-0.05, 0.05)], np.float32)
     return (rng.uniform(-1.3, 1.3, 2) * [1.0, 0.3]).astype(np.float32)
+
+
+@pytest.mark.parametrize("env_id", MAZES)
+@pytest.mark.parametrize("seed", [0, 4])
+def test_whole_episodes_equal_mujoco_with_contacts_bit_for_bit(
+    env_id: str, seed: int, x64: Any
+) -> None:
+    reference = mujoco_env(env_id, contacts=True)
+    reference.reset(seed=seed)
+    bounces = count_bounces(reference)
+    rng = np.random.default_rng(seed)
+    _, params, step, _ = jitted(env_id, x64=True, contacts=True)
+    state = synced_state(env_id, reference, seed, x64=True, contacts=True)
+    contacts = 0
+    for t in range(1000):
+        action = wall_seeking_action(rng, t)
+        obs, reward, terminated, truncated, info = reference.step(action)
+        contacts += reference.unwrapped.data.ncon > 0
+        _, state, got_reward, got_term, got_trunc, got_info = step(
+            jax.random.key(t), state, jnp.asarray(action), params
+        )
+        final = np.asarray(got_info["final_observation"])
+        assert final.dtype == np.float64
+        # MuJoCo's contact dynamics grow any last-bit difference into another path within
+        # tens of steps (the floor's contact switches on the heading's last bits), so only
+        # equality holds over a whole episode.
+        np.testing.assert_array_equal(final, obs)
+        assert float(got_reward) == reward
+        assert (bool(got_term), bool(got_trunc)) == (terminated, truncated)
+        assert bool(got_info["is_success"]) == info["is_success"]
+        if terminated or truncated:
+            break
+    assert truncated and t == 999
+    assert bounces[0] > 300 and contacts > 900
+
+
+def test_episodes_go_on_through_resets_as_gymnasium_s(x64: Any) -> None:
+    # A driven path to the goal terminates; the auto-reset state (its warm start forwarded at
+    # the next step, as gymnasium's reset does) then runs on as the reference after its reset.
+    env_id = MAZES[0]
+    reference = mujoco_env(env_id, contacts=True)
+    obs, info = reference.reset(seed=2)
+    _, params, step, _ = jitted(env_id, x64=True, contacts=True)
+    state = synced_state(env_id, reference, 2, x64=True, contacts=True)
+    waypoints = path_to(info["goal"])
+    for t in range(400):
+        while len(waypoints) > 1 and np.hypot(*(waypoints[0] - obs[:2])) < 0.3:
+            waypoints.pop(0)
+        action = drive(obs, waypoints[0])
+        obs, _, terminated, _, info = reference.step(action)
+        _, state, got_reward, got_term, _, got_info = step(
+            jax.random.key(t), state, jnp.asarray(action), params
+        )
+        np.testing.assert_array_equal(np.asarray(got_info["final_observation"]), obs)
+        if terminated:
+            break
+    assert terminated and bool(got_term) and float(got_reward) == 1.0
+    assert bool(state.settle) and int(state.time) == 0
+    obs, _ = reference.reset(seed=3)
+    ref = reference.unwrapped
+    state = state.replace(
+        qpos=jnp.asarray(ref.data.qpos.copy()), qvel=jnp.asarray(ref.data.qvel.copy())
+    )
+    rng = np.random.default_rng(3)
+    for t in range(200):
+        action = wall_seeking_action(rng, t)
+        obs = reference.step(action)[0]
+        _, state, *_, got_info = step(jax.random.key(t), state, jnp.asarray(action), params)
+        np.testing.assert_array_equal(np.asarray(got_info["final_observation"]), obs)
 
 
 @pytest.mark.parametrize("env_id", MAZES)
@@ -258,8 +342,9 @@ def test_reset_follows_mujoco_mazes_reset_law(env_id: str) -> None:
     np.testing.assert_allclose(np.asarray(space.high), reference.observation_space.high, rtol=1e-6)
 
 
-def test_jit_and_vmap_over_many_envs() -> None:
-    env, params, _, _ = jitted(MAZES[1])
+@pytest.mark.parametrize("contacts", [True, False])
+def test_jit_and_vmap_over_many_envs(contacts: bool) -> None:
+    env, params, _, _ = jitted(MAZES[1], contacts=contacts)
     n = 64
     keys = jax.random.split(jax.random.key(3), n)
     _, state = jax.vmap(env.reset, in_axes=(0, None))(keys, params)

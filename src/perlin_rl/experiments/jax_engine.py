@@ -81,7 +81,7 @@ def policy_std(config: SweepConfig) -> str:
 
 def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
     from perlin_rl.jax import JAX_EXPLORATIONS
-    from perlin_rl.jax.envs import JAX_ENV_IDS, jax_gym_id
+    from perlin_rl.jax.envs import JAX_ENV_IDS, jax_env_kwargs, jax_gym_id
 
     policy_kwargs = config.algo_kwargs.get("policy_kwargs") or {}
     sb3_only = sorted(key for key in config.algo_kwargs if key != "policy_kwargs")
@@ -91,16 +91,17 @@ def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
             f"the jax engine trains the suite preset (with algo_kwargs.policy_kwargs.std); "
             f"algo_kwargs {sb3_only} are SB3 arguments; choose the local or ray backend for them"
         )
-    if config.env_kwargs:
-        raise ValueError(
-            "the jax engine builds its envs without env_kwargs, got: "
-            f"{', '.join(config.env_kwargs)}; choose the local or ray backend for them (its "
-            "Point mazes are the v1 mazes with contacts off)"
-        )
     for run in runs:
         if jax_gym_id(run.env) not in JAX_ENV_IDS:
             raise ValueError(
                 f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
+            )
+        allowed = jax_env_kwargs(run.env)
+        unknown = sorted(set(config.env_kwargs) - set(allowed))
+        if unknown:
+            raise ValueError(
+                f"the JAX version of {run.env!r} takes no env_kwarg {', '.join(unknown)}; "
+                f"choose one of: {', '.join(allowed) or '(none)'}, or the local or ray backend"
             )
         if run.noise.kind not in JAX_EXPLORATIONS:
             raise ValueError(
@@ -133,13 +134,22 @@ def run_jax_sweep(config: SweepConfig, out: str | Path) -> SweepSummary:
             raise ValueError(f"{str(out)!r} holds runs of another engine; use another --out")
         _check(config.runs(), config)
         todo = plan(store, config)
-        store.set_meta({"engine": ENGINE})
+        store.set_meta({"engine": ENGINE, "devices": _devices()})
         total = len(store.runs())
         for env in dict.fromkeys(run.env for run in todo):
             of_env = [run for run in todo if run.env == env]
             for program in _programs(of_env):
                 _train_program(train_many, store, config, program)
         return _summary(store, total, {}, interrupted=False)
+
+
+def _devices() -> str:
+    """Name the devices the JAX half runs on, e.g. ``"2 x cpu"`` (the store's meta)."""
+    import jax
+
+    devices = jax.local_devices()
+    kinds = dict.fromkeys(f"{d.platform} ({d.device_kind})" for d in devices)
+    return f"{len(devices)} x {', '.join(kinds)}"
 
 
 def _programs(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:
@@ -202,5 +212,6 @@ def _train_program(
         noise_params=[specs[name].resolved_noise_kwargs() for name in names],
         normalize=config.normalize,
         std=policy_std(config),
+        env_kwargs=config.env_kwargs,
         on_part=keep,
     )

@@ -65,6 +65,19 @@ class WallCollider:
         self._lo = segments.min(axis=1)
         self._hi = segments.max(axis=1)
 
+    def may_cross(self, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+        """Return, for a batch of moves, whether `detect` can find a crossing at all.
+
+        The bounding-box filter of `detect` with its own comparisons, over many moves at once:
+        a move for which this is False crosses no wall (`detect` returns None).
+
+        :param old: the moves' starts, (n, 2)
+        :param new: the moves' ends, (n, 2)
+        :return: (n,) bool
+        """
+        hi, lo = np.maximum(old, new)[:, None], np.minimum(old, new)[:, None]
+        return ((self._lo <= hi) & (self._hi >= lo)).all(axis=2).any(axis=1)
+
     def detect(self, old: np.ndarray, new: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """Return the first wall crossing of the move ``old -> new``, or None.
 
@@ -133,3 +146,57 @@ class WallCollider:
         point, rest = hit
         bounced = point + restitution * rest
         return old.copy() if self.detect(old, bounced) is not None else bounced
+
+    def _detect_many(self, old: np.ndarray, new: np.ndarray) -> tuple[np.ndarray, ...]:
+        # `detect` over a batch of moves and every segment, the ones it would not look at
+        # masked: the same elementwise arithmetic, so the same bits.
+        move = new - old
+        moving = np.array([math.hypot(x, y) for x, y in move.tolist()]) > _MIN_MOVE
+        hi, lo = np.maximum(old, new)[:, None], np.minimum(old, new)[:, None]
+        near = ((self._lo <= hi) & (self._hi >= lo)).all(axis=2)
+        vx, vy = self._v[None, :, 0], self._v[None, :, 1]
+        to_old, to_new = old[:, None] - self._p1, new[:, None] - self._p1
+        wall_sides = _cross(vx, vy, to_old[..., 0], to_old[..., 1]) * _cross(
+            vx, vy, to_new[..., 0], to_new[..., 1]
+        )
+        from_p1, from_p2 = self._p1 - old[:, None], self.segments[:, 1] - old[:, None]
+        mx, my = move[:, 0:1], move[:, 1:2]
+        move_sides = _cross(mx, my, from_p1[..., 0], from_p1[..., 1]) * _cross(
+            mx, my, from_p2[..., 0], from_p2[..., 1]
+        )
+        crossed = near & (wall_sides <= 0.0) & (move_sides <= 0.0)
+        a = _cross(vx, vy, mx, my)
+        b = _cross(vx, vy, from_p2[..., 0], from_p2[..., 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            points = old[:, None] + (b / a)[..., None] * move[:, None]
+            dist = np.hypot(points[..., 0] - old[:, 0:1], points[..., 1] - old[:, 1:2])
+        dist = np.where(crossed & np.isfinite(dist), dist, np.inf)
+        rows = np.arange(len(old))
+        k = np.argmin(dist, axis=1)
+        hit = moving & np.isfinite(dist[rows, k])
+        point = points[rows, k]
+        rest = np.zeros_like(point)
+        for i in np.flatnonzero(hit):
+            wall = k[i]
+            scale = np.dot(new[i] - self._p1[wall], self._v[wall]) / self._norm2[wall]
+            projection = self._p1[wall] + self._v[wall] * scale
+            rest[i] = new[i] + 2.0 * (projection - new[i]) - point[i]
+        return hit, point, rest
+
+    def resolve_many(
+        self, old: np.ndarray, new: np.ndarray, restitution: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """`resolve` for a batch of moves, with the same numbers bit for bit.
+
+        :param old: the moves' starts, (n, 2)
+        :param new: the moves' ends, (n, 2)
+        :param restitution: the share of the move past the wall that bounces back
+        :return: where each move ends (n, 2), and whether `resolve` returned a position (n,)
+        """
+        end = new.copy()
+        hit, point, rest = self._detect_many(old, new)
+        if hit.any():
+            bounced = point[hit] + restitution * rest[hit]
+            again, _, _ = self._detect_many(old[hit], bounced)
+            end[hit] = np.where(again[:, None], old[hit], bounced)
+        return end, hit

@@ -40,3 +40,28 @@ def point_kinematics(
     qpos[0] += math.cos(heading) * action[0]
     qpos[1] += math.sin(heading) * action[0]
     return qpos, np.minimum(np.maximum(qvel, -POINT_VELOCITY_LIMIT), POINT_VELOCITY_LIMIT)
+
+
+def point_kinematics_many(
+    qpos: np.ndarray, qvel: np.ndarray, action: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """`point_kinematics` for a batch of envs, with the same numbers bit for bit.
+
+    The same operations elementwise; cos and sin are `math`'s per env, as the one-env step
+    takes them (numpy's own may differ in the last bit on some CPUs).
+
+    :param qpos: (n, nq) the envs' qpos
+    :param qvel: (n, nv) their qvel
+    :param action: (n, 2) their actions, already clipped to the action box
+    """
+    qpos = qpos.copy()
+    heading = qpos[:, 2] + action[:, 1]
+    heading = np.where(
+        heading < -math.pi,
+        heading + 2.0 * math.pi,
+        np.where(heading > math.pi, heading - 2.0 * math.pi, heading),
+    )
+    qpos[:, 2] = heading
+    qpos[:, 0] += np.array([math.cos(h) for h in heading.tolist()]) * action[:, 0]
+    qpos[:, 1] += np.array([math.sin(h) for h in heading.tolist()]) * action[:, 0]
+    return qpos, np.minimum(np.maximum(qvel, -POINT_VELOCITY_LIMIT), POINT_VELOCITY_LIMIT)

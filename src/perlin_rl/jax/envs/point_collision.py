@@ -92,18 +92,22 @@ def detect(walls: Walls, old: jax.Array, new: jax.Array) -> tuple[jax.Array, jax
     return hit, points[k], reflection - points[k]
 
 
-def resolve(walls: Walls, old: jax.Array, new: jax.Array, restitution: float) -> jax.Array:
-    """Return where the move `old -> new` ends: `new`, or bounced off the first wall it crosses.
+def resolve(
+    walls: Walls, old: jax.Array, new: jax.Array, restitution: float
+) -> tuple[jax.Array, jax.Array]:
+    """Return where the move `old -> new` ends, and whether it hit a wall.
 
-    The numpy collider's rule: `point + restitution * rest`, unless that move crosses a wall
-    again, in which case the agent stays at `old`.
+    The numpy collider's rule: `new` without a hit; else `point + restitution * rest`, unless
+    that move crosses a wall again, in which case the agent stays at `old`. The hit is where
+    the numpy collider returns a position (and the gymnasium env sets the state again).
 
     :param walls: the walls
     :param old: the move's start, (2,)
     :param new: the move's end, (2,)
     :param restitution: the share of the move past the wall that bounces back
+    :return: the end position (2,) and the hit (bool scalar)
     """
     hit, point, rest = detect(walls, old, new)
     bounced = point + restitution * rest
     again, _, _ = detect(walls, old, bounced)
-    return jnp.where(hit, jnp.where(again, old, bounced), new)
+    return jnp.where(hit, jnp.where(again, old, bounced), new), hit

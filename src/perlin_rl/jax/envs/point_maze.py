@@ -1,20 +1,23 @@
 """The custom mazes v1 (MujocoMaze's kinematic Point) in JAX, on gymnax's interface.
 
 One step is `perlin_rl.envs.mujoco_maze.env.MujocoMazeEnv.step` for the Point: the action
-moves the point (`perlin_rl.envs.mujoco_maze.point`), the velocities are clipped, one RK4
-physics step of 0.02 s lets the remaining velocity move it too, then the manual wall collision
-(`point_collision`) and the goal. The physics step is MuJoCo's on the Point when no contact
-acts: the torso is a free planar rigid body whose centre of mass sits off the joint origin, so
-the spin is constant and the origin accelerates by `spin^2 R(heading) com` (the centripetal
-pull of the off-centre mass), integrated with the same RK4. MuJoCo's contacts (the floor's
-friction, switched on and off by the rounding of the sphere's height, and the sphere and arrow
-pressing into walls) are not reproduced: this is the gymnasium env built with `contacts=False`,
-which PPO learns far less often than the env with contacts (docs/jax.md, docs/results.md).
+moves the point (`perlin_rl.envs.mujoco_maze.point`), the velocities are clipped, one physics
+step of 0.02 s lets the remaining velocity move it too, then the manual wall collision
+(`point_collision`) and the goal. With MuJoCo's contacts (the default, as the gymnasium env)
+the physics step is MuJoCo's own C step on the host (`host_physics`: one callback for every
+env of every lane), so whole episodes equal the gymnasium env's in float64. With
+`contacts=False` it is MuJoCo's step with no contact acting, in closed form: the torso is a
+free planar rigid body whose centre of mass sits off the joint origin, so the spin is constant
+and the origin accelerates by `spin^2 R(heading) com` (the centripetal pull of the off-centre
+mass), integrated with the same RK4; that is the gymnasium env built with `contacts=False`,
+which PPO learns far less often (docs/jax.md, docs/results.md).
 """
 
 from __future__ import annotations
 
 import functools
+import os
+from collections.abc import Callable
 from typing import Any
 
 import jax
@@ -24,14 +27,16 @@ import numpy as np
 from flax import struct
 from gymnax.environments import environment, spaces
 
+from perlin_rl.envs.host_workers import HostWorkers
 from perlin_rl.envs.maze_layout import CORNERS
 from perlin_rl.envs.mujoco_maze.agents import POINT, POINT_VELOCITY_LIMIT
-from perlin_rl.envs.mujoco_maze.builder import build_maze
+from perlin_rl.envs.mujoco_maze.batch import PointBatch, point_model
 from perlin_rl.envs.mujoco_maze.collision import wall_segments
 from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE, corner_task
 from perlin_rl.envs.mujoco_maze.env import RESET_NOISE, RESTITUTION
 from perlin_rl.envs.mujoco_maze.structure import xy_limits
 from perlin_rl.envs.registration import MAZE_MAX_EPISODE_STEPS
+from perlin_rl.jax.envs.host_physics import host_call
 from perlin_rl.jax.envs.point_collision import make_walls, resolve
 
 
@@ -41,12 +46,17 @@ class PointMazeState(environment.EnvState):
 
     :ivar qpos: (x, y, heading)
     :ivar qvel: (vx, vy, spin)
+    :ivar warm: MuJoCo's warm start `qacc_warmstart` (used with contacts only)
+    :ivar settle: the state was just reset, and the gymnasium env's `reset` forwarded it
+        (`mj_forward` writes the warm start): the host step does so first (`PointPhysics`)
     :ivar goal: the goal's (x, y)
     :ivar time: steps taken in the episode
     """
 
     qpos: jax.Array
     qvel: jax.Array
+    warm: jax.Array
+    settle: jax.Array
     goal: jax.Array
     time: int
 
@@ -62,15 +72,24 @@ class PointMazeParams(environment.EnvParams):
 
 
 @functools.cache
+def point_physics(workers: int) -> Callable[..., tuple[np.ndarray, ...]]:
+    """Return the host step of the v1 mazes: in this process, or over `workers` processes.
+
+    One per process and worker count, shared by every env (and every lane).
+    """
+    if workers <= 1:
+        return PointBatch()
+    return HostWorkers(f"{PointBatch.__module__}:{PointBatch.__name__}", workers)
+
+
+@functools.cache
 def torso_com() -> tuple[float, np.ndarray]:
     """Return the Point model's timestep and its torso's centre of mass in the body frame.
 
     Compiled by MuJoCo from the maze's own MJCF; raises if the model is not the free planar
     body the closed-form step assumes (RK4, no damping, armature or joint friction).
     """
-    model = mujoco.MjModel.from_xml_string(
-        build_maze("Point", corner_task("top_right"), CELL_SIZE).xml
-    )
+    model = point_model()
     free = not (model.dof_damping.any() or model.dof_armature.any() or model.dof_frictionloss.any())
     if model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4 or not free or model.nv != 3:
         raise RuntimeError("the Point model is no longer a free planar RK4 body; update this port")
@@ -133,16 +152,32 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
     steps. Reset: MujocoMaze's noise (qpos uniform in +-0.1, qvel normal with std 0.1; the law
     of the gymnasium env, other numbers, as the generators differ); with `random_goal` the goal
     corner is drawn uniformly from the three each episode. Arrays are JAX's default float:
-    float32, or float64 for an env built and run under `jax.enable_x64(True)`.
+    float32, or float64 for an env built and run under `jax.enable_x64(True)`. The physics is
+    the gymnasium env's built with the same `contacts` and `observe_velocity`.
 
     :param random_goal: draw the goal corner each episode (else the top-right one)
     :param observe_goal: append the goal to the observation; None: only with `random_goal`
         (the gymnasium env's default)
+    :param contacts: MuJoCo's contacts, as the gymnasium env (its C step on the host); False:
+        the contact-free closed-form step, pure JAX
+    :param observe_velocity: the velocities in the observation; False writes zeros there
+    :param host_workers: processes that step the MuJoCo physics (with contacts); 1 steps it in
+        this process. None: one per core (the bindings hold the GIL, so threads would not)
     """
 
-    def __init__(self, random_goal: bool = False, observe_goal: bool | None = None) -> None:
+    def __init__(
+        self,
+        random_goal: bool = False,
+        observe_goal: bool | None = None,
+        contacts: bool = True,
+        observe_velocity: bool = True,
+        host_workers: int | None = None,
+    ) -> None:
         super().__init__()
+        self.host_workers = (os.cpu_count() or 1) if host_workers is None else host_workers
         self.random_goal = random_goal
+        self.contacts = contacts
+        self.observe_velocity = observe_velocity
         self.observe_goal = random_goal if observe_goal is None else observe_goal
         names = tuple(CORNERS) if random_goal else ("top_right",)
         tasks = [corner_task(name) for name in names]
@@ -177,11 +212,31 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         """
         box = self.action_space(params)
         action = jnp.clip(jnp.reshape(action, (2,)), box.low, box.high)
-        qpos, qvel = point_kinematics(state.qpos, state.qvel, action)
-        qpos, qvel = rk4_free_step(qpos, qvel, self.dt, self.com)
-        xy = resolve(self.walls, state.qpos[:2], qpos[:2], RESTITUTION)
-        qpos = jnp.concatenate([xy, qpos[2:]])
-        state = PointMazeState(qpos=qpos, qvel=qvel, goal=state.goal, time=state.time + 1)
+        if self.contacts:
+            shape = jax.ShapeDtypeStruct(state.qpos.shape, state.qpos.dtype)
+            qpos, qvel, warm = host_call(
+                point_physics(self.host_workers),
+                (shape, shape, shape),
+                state.qpos,
+                state.qvel,
+                state.warm,
+                state.settle,
+                action,
+            )
+            xy = qpos[:2]
+        else:
+            qpos, qvel = point_kinematics(state.qpos, state.qvel, action)
+            qpos, qvel = rk4_free_step(qpos, qvel, self.dt, self.com)
+            xy, _ = resolve(self.walls, state.qpos[:2], qpos[:2], RESTITUTION)
+            qpos, warm = jnp.concatenate([xy, qpos[2:]]), state.warm
+        state = PointMazeState(
+            qpos=qpos,
+            qvel=qvel,
+            warm=warm,
+            settle=jnp.zeros_like(state.settle),
+            goal=state.goal,
+            time=state.time + 1,
+        )
         reached = jnp.linalg.norm(xy - state.goal) <= self.threshold
         reward = jnp.where(reached, self.goal_reward, self.penalty)
         return self.get_obs(state), state, reward, reached, {"is_success": reached}
@@ -198,7 +253,15 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         qpos = jax.random.uniform(k_pos, (3,), minval=-RESET_NOISE, maxval=RESET_NOISE)
         qvel = jax.random.normal(k_vel, (3,)) * RESET_NOISE
         goal = self.goals[jax.random.randint(k_goal, (), 0, self.goals.shape[0])]
-        state = PointMazeState(qpos=qpos, qvel=qvel, goal=goal, time=0)
+        # mj_resetData zeroes the warm start, then set_state forwards: settle.
+        state = PointMazeState(
+            qpos=qpos,
+            qvel=qvel,
+            warm=jnp.zeros_like(qvel),
+            settle=jnp.asarray(True),
+            goal=goal,
+            time=0,
+        )
         return self.get_obs(state), state
 
     def get_obs(self, state: PointMazeState, params: Any = None, key: Any = None) -> jax.Array:
@@ -208,7 +271,8 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         :param params: unused
         :param key: unused
         """
-        parts = [state.qpos, state.qvel, jnp.reshape(state.time * 0.001, (1,))]
+        qvel = state.qvel if self.observe_velocity else jnp.zeros_like(state.qvel)
+        parts = [state.qpos, qvel, jnp.reshape(state.time * 0.001, (1,))]
         if self.observe_goal:
             parts.append(state.goal)
         return jnp.concatenate(parts)

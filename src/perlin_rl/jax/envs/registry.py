@@ -6,7 +6,9 @@ only when a maze is asked for.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
+from typing import Any
 
 from gymnax.environments.environment import Environment, EnvParams
 
@@ -19,17 +21,19 @@ def _mountain_car() -> Environment:
     return MountainCarContinuous()
 
 
-def _point_maze(random_goal: bool) -> Callable[[], Environment]:
-    def make() -> Environment:
+def _point_maze(random_goal: bool) -> Callable[..., Environment]:
+    def make(
+        observe_goal: bool | None = None, contacts: bool = True, observe_velocity: bool = True
+    ) -> Environment:
         with extra_needed("the JAX v1 mazes", "envs"):
             from perlin_rl.jax.envs.point_maze import PointMaze
 
-        return PointMaze(random_goal=random_goal)
+        return PointMaze(random_goal, observe_goal, contacts, observe_velocity)
 
     return make
 
 
-_ENVS: dict[str, Callable[[], Environment]] = {
+_ENVS: dict[str, Callable[..., Environment]] = {
     "MountainCarContinuous-v0": _mountain_car,
     "PerlinRL/MazeStatic-v1": _point_maze(random_goal=False),
     "PerlinRL/MazeRandomGoal-v1": _point_maze(random_goal=True),
@@ -51,13 +55,36 @@ def jax_gym_id(env_id: str) -> str:
     return task if suite is None else suite.gym_id(task)
 
 
-def make_jax_env(env_id: str) -> tuple[Environment, EnvParams]:
-    """Return a JAX env and its default parameters.
+def jax_env_kwargs(env_id: str) -> tuple[str, ...]:
+    """Return the keyword arguments the JAX version of an env takes (its gymnasium env's too).
 
-    :param env_id: one of JAX_ENV_IDS, or its ``"<suite>/<task>"`` id (``"mazes/MazeStatic-v1"``)
+    :param env_id: one of JAX_ENV_IDS, or its ``"<suite>/<task>"`` id
     """
+    return tuple(inspect.signature(_ENVS[_known(env_id)]).parameters)
+
+
+def _known(env_id: str) -> str:
     gym_id = jax_gym_id(env_id)
     if gym_id not in _ENVS:
         raise ValueError(f"no JAX version of env {env_id!r}; choose one of: {', '.join(_ENVS)}")
-    env = _ENVS[gym_id]()
+    return gym_id
+
+
+def make_jax_env(env_id: str, **env_kwargs: Any) -> tuple[Environment, EnvParams]:
+    """Return a JAX env and its default parameters: the physics of the gymnasium env of the id.
+
+    :param env_id: one of JAX_ENV_IDS, or its ``"<suite>/<task>"`` id (``"mazes/MazeStatic-v1"``)
+    :param env_kwargs: keyword arguments of the env, as `gymnasium.make` takes them (the v1
+        mazes: ``contacts``, ``observe_velocity``); `jax_env_kwargs` lists them
+    :raises ValueError: an id without a JAX version, or a keyword the JAX env does not take
+    """
+    gym_id = _known(env_id)
+    allowed = jax_env_kwargs(gym_id)
+    unknown = sorted(set(env_kwargs) - set(allowed))
+    if unknown:
+        raise ValueError(
+            f"the JAX version of {env_id!r} takes no env_kwarg {', '.join(map(repr, unknown))}; "
+            f"choose one of: {', '.join(allowed) or '(none)'}"
+        )
+    env = _ENVS[gym_id](**env_kwargs)
     return env, env.default_params

@@ -119,6 +119,7 @@ def build_algorithm(
     noise_params: Sequence[dict[str, Any]] | None = None,
     normalize: bool | None = None,
     std: str = "sb3",
+    env_kwargs: dict[str, Any] | None = None,
 ) -> tuple[NoisyPPO, dict[str, Any]]:
     """Return the NoisyPPO of a preset, with one noise branch per kind, and its settings.
 
@@ -138,8 +139,10 @@ def build_algorithm(
     :param normalize: VecNormalize of observations and rewards; None = the preset's
     :param std: the actor's std, "sb3" or "softplus" (the noisy SB3 policy's option `std`);
         gSDE's std is SB3's own, so it takes "sb3" only
+    :param env_kwargs: keyword arguments of the env (`make_jax_env`), e.g. the mazes'
+        ``{"contacts": False}``
     """
-    env, env_params = make_jax_env(env_id)
+    env, env_params = make_jax_env(env_id, **(env_kwargs or {}))
     is_gsde = _is_gsde_program(noises)
     settings = ppo_settings(suite, samples, n_envs, GSDE if is_gsde else "perlin")
     if normalize is not None:
