@@ -1,7 +1,7 @@
 """The JAX envs by env id: `make_jax_env` and `JAX_ENV_IDS`.
 
-The maze's module (which compiles the Point's MuJoCo model, from the `envs` extra) is imported
-only when a maze is asked for.
+The mazes' module (which compiles the Point's MuJoCo model, from the `envs` extra) and the DMC
+tasks' host env (envpool, the `envpool` extra) are imported only when one of them is asked for.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from typing import Any
 
 from gymnax.environments.environment import Environment, EnvParams
 
+from perlin_rl.envs.dmc_pool import DMC_OBSERVATION_KEYS
 from perlin_rl.extras import extra_needed
 
 
@@ -33,10 +34,20 @@ def _point_maze(random_goal: bool) -> Callable[..., Environment]:
     return make
 
 
+def _dmc(task: str) -> Callable[[], Environment]:
+    def make() -> Environment:
+        from perlin_rl.jax.envs.host_env import dmc_host_env
+
+        return dmc_host_env(task)
+
+    return make
+
+
 _ENVS: dict[str, Callable[..., Environment]] = {
     "MountainCarContinuous-v0": _mountain_car,
     "PerlinRL/MazeStatic-v1": _point_maze(random_goal=False),
     "PerlinRL/MazeRandomGoal-v1": _point_maze(random_goal=True),
+    **{f"dm_control/{task}-v0": _dmc(task) for task in DMC_OBSERVATION_KEYS},
 }
 
 JAX_ENV_IDS: tuple[str, ...] = tuple(_ENVS)

@@ -96,6 +96,8 @@ class NoisyPPO(PPO):
     :ivar eval_episodes: episodes per evaluation, deterministic and noisy each
     :ivar jerk_order: finite differences of the executed actions in their jerk: 1 for forces
         and torques (accelerations), 2 for velocities (`perlin_rl.envs.actions_are`)
+    :ivar eval_env: the evaluation's env, where it must not be the training env's object (a
+        host env keeps one pool per call site, `perlin_rl.jax.envs.host_env`); None: `env`
     """
 
     noise: NoiseSwitch = struct.field(pytree_node=False, default=None)
@@ -103,6 +105,17 @@ class NoisyPPO(PPO):
     norm_reward: bool = struct.field(pytree_node=False, default=True)
     eval_episodes: int = struct.field(pytree_node=False, default=10)
     jerk_order: int = struct.field(pytree_node=False, default=1)
+    eval_env: Any = struct.field(pytree_node=False, default=None)
+
+    @property
+    def eval_vmap_reset(self) -> Any:
+        """`vmap_reset` of the evaluation's env."""
+        return jax.vmap((self.eval_env or self.env).reset, in_axes=(0, None))
+
+    @property
+    def eval_vmap_step(self) -> Any:
+        """`vmap_step` of the evaluation's env."""
+        return jax.vmap((self.eval_env or self.env).step, in_axes=(0, 0, 0, None))
 
     @classmethod
     def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:

@@ -63,7 +63,7 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
     n = 2 * algo.eval_episodes
     noisy = jnp.arange(n) >= algo.eval_episodes
     rng_reset, rng_noise, rng_steps = jax.random.split(rng, 3)
-    obs, env_state = algo.vmap_reset(jax.random.split(rng_reset, n), algo.env_params)
+    obs, env_state = algo.eval_vmap_reset(jax.random.split(rng_reset, n), algo.env_params)
     space = algo.env.action_space(algo.env_params)
     zeros = jnp.zeros(n)
     start = _Rollout(
@@ -87,7 +87,7 @@ def _episodes(algo: NoisyPPO, ts: Any, rng: jax.Array) -> _Rollout:
         )
         action = jnp.where(noisy[:, None], explored, mean)
         executed = jnp.clip(action, space.low, space.high)
-        next_obs, env_state, reward, terminated, truncated, info = algo.vmap_step(
+        next_obs, env_state, reward, terminated, truncated, info = algo.eval_vmap_step(
             jax.random.split(key, n), r.env_state, executed, algo.env_params
         )
         done = terminated | truncated

@@ -26,6 +26,7 @@ from perlin_rl.envs.presets import (
 from perlin_rl.envs.suites import actions_are
 from perlin_rl.jax.base import LANES_AXIS
 from perlin_rl.jax.envs import make_jax_env
+from perlin_rl.jax.envs.host_env import HostEnv
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
 from perlin_rl.jax.ppo.evaluation import Evaluation, evaluate
 from perlin_rl.jax.ppo.gsde import GSDEPPO, GSDEMatrices
@@ -170,6 +171,7 @@ def build_algorithm(
     eval_freq = rollout * max(1, math.ceil(eval_every / rollout))
     algo = cls.create(
         env=env,
+        eval_env=env.twin() if isinstance(env, HostEnv) else None,
         env_params=env_params,
         total_timesteps=int(timesteps),
         eval_freq=eval_freq,
@@ -278,6 +280,9 @@ def train_many(
     parts = []
     for c in range(calls):
         part = slice(c * width, (c + 1) * width)
+        for env in (algo.env, algo.eval_env):
+            if isinstance(env, HostEnv):
+                env.fresh()  # each call's envs seeded from its own lanes' keys
         out = jax.block_until_ready(compiled(padded(keys[part]), padded(index[part])))
         done = lanes[part]
         parts.append(Evaluation(*(np.asarray(x)[: len(done)] for x in out)))

@@ -1,0 +1,227 @@
+"""A gymnax env whose envs live on the host, in a batched C simulator (envpool's DMC ports).
+
+The envs' state is the host pool's, not arrays: each JAX call site (training, evaluation) has
+an env object of its own, and its one callback per step hands the whole vmapped batch (every
+lane's every env, in a fixed order) to the pool, which steps them all in one call. The
+program's data dependencies (each step's actions depend on the previous step's observations)
+order the calls; a step counter per env checks that the host saw every step once, in order.
+"""
+
+from __future__ import annotations
+
+import functools
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from flax import struct
+from gymnax.environments import environment, spaces
+
+from perlin_rl.envs.dmc_pool import DMC_EPISODE_STEPS, DmcPool, dmc_spaces
+
+HostPool = Any
+"""A batched host simulator with `reset() -> obs` and `step(actions) -> (obs, reward,
+terminated, truncated, final_obs)` over `n` envs (`perlin_rl.envs.dmc_pool.DmcPool`)."""
+
+
+@struct.dataclass
+class HostEnvState(environment.EnvState):
+    """What JAX holds of a host env: its step in the episode (the host holds the rest).
+
+    :ivar time: steps taken in the episode
+    """
+
+    time: int
+
+
+@struct.dataclass
+class HostEnvParams(environment.EnvParams):
+    """The host env's parameters.
+
+    :ivar max_steps_in_episode: the task's episode length (for the evaluation's rollout)
+    """
+
+    max_steps_in_episode: int = DMC_EPISODE_STEPS
+
+
+class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
+    """Envs of one task stepped on the host, every lane's at once.
+
+    At the first reset a pool of exactly the batch's envs is built, each env seeded from its
+    reset key, so a lane's numbers do not depend on the lanes beside it; later resets reset
+    every env of that pool. `step` ends episodes as gymnasium does under SB3 (the reset
+    observation back, the final one in `info["final_observation"]`), so gymnax's own
+    auto-reset is not used.
+
+    :param make_pool: builds the host pool from the envs' seeds
+    :param obs_dim: the flat observation's size
+    :param action_low: the action box's lower bounds
+    :param action_high: the action box's upper bounds
+    :param name: the env's id
+    """
+
+    def __init__(
+        self,
+        make_pool: Callable[[list[int]], HostPool],
+        obs_dim: int,
+        action_low: np.ndarray,
+        action_high: np.ndarray,
+        name: str,
+    ) -> None:
+        super().__init__()
+        self.make_pool = make_pool
+        self.obs_dim = obs_dim
+        self.low = np.asarray(action_low, np.float32)
+        self.high = np.asarray(action_high, np.float32)
+        self._name = name
+        self._pool: HostPool | None = None
+        self._elapsed: np.ndarray | None = None
+        self._lock = threading.Lock()
+
+    def twin(self) -> HostEnv:
+        """Return an env of the same task with a pool of its own (another call site's)."""
+        return HostEnv(self.make_pool, self.obs_dim, self.low, self.high, self._name)
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> HostEnv:
+        # rejax's `create` deep-copies its config: a copy is a twin (no pool, no lock shared).
+        return self.twin()
+
+    def fresh(self) -> None:
+        """Drop the pool, so that the next reset builds one for its batch (a new program call)."""
+        with self._lock:
+            self._pool = None
+
+    @property
+    def default_params(self) -> HostEnvParams:
+        """The suite's 1000-step episodes."""
+        return HostEnvParams()
+
+    # -- host side -----------------------------------------------------------------------
+
+    def _host_reset(self, key_data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rows = np.asarray(key_data).reshape(-1, np.shape(key_data)[-1])
+        with self._lock:
+            if self._pool is None or self._pool.n != len(rows):
+                # Each env's seed is its own key's: a lane's envs whatever lanes run beside it.
+                seeds = [int((int(r[0]) * 2654435761 + int(r[-1])) % 2**31) for r in rows]
+                self._pool = self.make_pool(seeds)
+            obs = self._pool.reset()
+            self._elapsed = np.zeros(len(rows), np.int64)
+        lead = np.shape(key_data)[:-1]
+        return obs.reshape(*lead, -1).astype(np.float32), np.zeros(lead, np.int32)
+
+    def _host_step(self, time: np.ndarray, action: np.ndarray) -> tuple[np.ndarray, ...]:
+        lead = np.shape(time)
+        flat_time = np.asarray(time).reshape(-1)
+        with self._lock:
+            if self._pool is None or self._elapsed is None or self._pool.n != len(flat_time):
+                raise RuntimeError(
+                    f"host env {self._name} stepped before its reset, or with a batch of "
+                    f"{len(flat_time)} envs for a pool of another size"
+                )
+            if not np.array_equal(flat_time, self._elapsed):
+                raise RuntimeError(
+                    f"host env {self._name} got a step out of order (the program's steps and "
+                    "the host's disagree): a callback was repeated or reordered"
+                )
+            actions = np.asarray(action, np.float64).reshape(len(flat_time), -1)
+            obs, reward, terminated, truncated, final = self._pool.step(actions)
+            done = terminated | truncated
+            self._elapsed = np.where(done, 0, self._elapsed + 1)
+        out = (
+            obs.reshape(*lead, -1).astype(np.float32),
+            reward.reshape(lead).astype(np.float32),
+            terminated.reshape(lead),
+            truncated.reshape(lead),
+            final.reshape(*lead, -1).astype(np.float32),
+        )
+        return out
+
+    # -- JAX side ------------------------------------------------------------------------
+
+    def reset(
+        self, key: jax.Array, params: HostEnvParams | None = None
+    ) -> tuple[jax.Array, HostEnvState]:
+        """Reset this env (under vmap: every env of the batch, in one host call)."""
+        return self.reset_env(key, params or self.default_params)
+
+    def reset_env(self, key: jax.Array, params: HostEnvParams) -> tuple[jax.Array, HostEnvState]:
+        """Start an episode on the host; the first reset builds the pool (see the class)."""
+        result = (
+            jax.ShapeDtypeStruct((self.obs_dim,), jnp.float32),
+            jax.ShapeDtypeStruct((), jnp.int32),
+        )
+        obs, time = jax.pure_callback(
+            self._host_reset, result, jax.random.key_data(key), vmap_method="broadcast_all"
+        )
+        return obs, HostEnvState(time=time)
+
+    def step(
+        self,
+        key: jax.Array,
+        state: HostEnvState,
+        action: jax.Array,
+        params: HostEnvParams | None = None,
+    ) -> tuple[jax.Array, HostEnvState, jax.Array, jax.Array, jax.Array, dict[str, Any]]:
+        """Step on the host; an ended episode restarts there at once (see the class).
+
+        :return: (obs, state, reward, terminated, truncated, info) as gymnax's `step`, with
+            `info["final_observation"]` and `info["is_success"]` (False: DMC has none)
+        """
+        result = (
+            jax.ShapeDtypeStruct((self.obs_dim,), jnp.float32),
+            jax.ShapeDtypeStruct((), jnp.float32),
+            jax.ShapeDtypeStruct((), jnp.bool_),
+            jax.ShapeDtypeStruct((), jnp.bool_),
+            jax.ShapeDtypeStruct((self.obs_dim,), jnp.float32),
+        )
+        executed = jnp.clip(action, self.low, self.high)
+        obs, reward, terminated, truncated, final = jax.pure_callback(
+            self._host_step, result, state.time, executed, vmap_method="broadcast_all"
+        )
+        done = terminated | truncated
+        state = HostEnvState(time=jnp.where(done, 0, state.time + 1))
+        info = {
+            "is_success": jnp.zeros((), bool),
+            "terminated": terminated,
+            "truncated": truncated,
+            "final_observation": final,
+        }
+        return obs, state, reward, terminated, truncated, info
+
+    def step_env(self, *args: Any) -> Any:
+        """Not used: `step` is the host's whole step (gymnax's auto-reset is the host's)."""
+        raise NotImplementedError("HostEnv steps through `step`")
+
+    @property
+    def name(self) -> str:
+        """The env's id."""
+        return self._name
+
+    @property
+    def num_actions(self) -> int:
+        """The action's size."""
+        return int(self.low.shape[0])
+
+    def action_space(self, params: HostEnvParams | None = None) -> spaces.Box:
+        """Return the task's action box."""
+        return spaces.Box(jnp.asarray(self.low), jnp.asarray(self.high), self.low.shape, float)
+
+    def observation_space(self, params: HostEnvParams | None = None) -> spaces.Box:
+        """Return the unbounded flat observation box, as dm_control's."""
+        return spaces.Box(-jnp.inf, jnp.inf, (self.obs_dim,), float)
+
+
+def dmc_host_env(task: str, threads: int = 0) -> HostEnv:
+    """Return a host env of a `dmc` task on envpool.
+
+    :param task: the suite's task name, e.g. ``"cheetah-run"``
+    :param threads: envpool's threads (0: one per core)
+    """
+    size, low, high = dmc_spaces(task)
+    return HostEnv(
+        functools.partial(DmcPool, task, threads=threads), size, low, high, f"dmc/{task}"
+    )

@@ -1,0 +1,130 @@
+"""The jax engine's DMC tasks on envpool (`envs/dmc_pool.py`, `jax/envs/host_env.py`).
+
+envpool cannot be set to a dm_control state, so its ports are checked against our gymnasium
+env of the same id (dm_control through shimmy) by the law of whole episodes: the observation's
+layout, 1000-step truncation, and the returns of fixed open-loop policies.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from perlin_rl.envs import make_single_env
+from perlin_rl.envs.dmc_pool import DMC_EPISODE_STEPS, DMC_OBSERVATION_KEYS, DmcPool, dmc_spaces
+from perlin_rl.envs.suites import SUITE_SPECS
+from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
+from perlin_rl.jax.envs.host_env import HostEnv
+
+
+def test_every_dmc_task_has_a_host_env() -> None:
+    tasks = SUITE_SPECS["dmc"].tasks
+    assert set(tasks) == set(DMC_OBSERVATION_KEYS)
+    assert {f"dm_control/{t}-v0" for t in tasks} <= set(JAX_ENV_IDS)
+
+
+@pytest.mark.parametrize("task", sorted(DMC_OBSERVATION_KEYS))
+def test_observation_layout_and_action_box_are_the_gymnasium_envs(task: str) -> None:
+    reference = make_single_env(f"dmc/{task}")
+    size, low, high = dmc_spaces(task)
+    assert reference.observation_space.shape == (size,)
+    np.testing.assert_array_equal(low, reference.action_space.low)
+    np.testing.assert_array_equal(high, reference.action_space.high)
+    # FlattenObservation of shimmy's dict: its keys in order, each flattened.
+    inner = reference.unwrapped.observation_space
+    assert tuple(inner.spaces) == DMC_OBSERVATION_KEYS[task]
+    import envpool
+
+    from perlin_rl.envs.dmc_pool import envpool_id
+
+    spec = envpool.make_spec(envpool_id(task)).observation_space.spaces
+    for key in DMC_OBSERVATION_KEYS[task]:
+        assert int(np.prod(spec[key].shape)) == int(np.prod(inner.spaces[key].shape)), key
+
+
+def test_episodes_truncate_at_1000_steps_with_the_final_observation_apart() -> None:
+    pool = DmcPool("cartpole-swingup", [3, 4])
+    first = pool.reset()
+    for t in range(DMC_EPISODE_STEPS):
+        obs, _, terminated, truncated, final = pool.step(np.full((2, 1), np.sin(t / 15)))
+        assert not terminated.any()
+        assert truncated.all() == (t == DMC_EPISODE_STEPS - 1)
+        if t < DMC_EPISODE_STEPS - 1:
+            np.testing.assert_array_equal(obs, final)
+    # The last step hands back the next episode's first observation, the old one apart.
+    assert not np.allclose(obs, final)
+    assert np.abs(obs - first).max() < 0.5 < np.abs(final - first).max()
+    again = DmcPool("cartpole-swingup", [4]).reset()
+    np.testing.assert_array_equal(again[0], first[1])  # an env's resets are its seed's alone
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["cartpole-swingup", "point_mass-easy"])
+def test_open_loop_returns_follow_the_gymnasium_envs_law(task: str) -> None:
+    # Two fixed open-loop policies, 16 episodes each in both simulators from their own random
+    # resets: the mean returns agree within 4.5 standard errors of their difference.
+    n = 16
+    reference = make_single_env(f"dmc/{task}")
+    dims = reference.action_space.shape[0]
+    policies = {
+        "zero": lambda t: np.zeros(dims),
+        "sine": lambda t: np.full(dims, np.sin(t / 15.0)),
+    }
+    pool = DmcPool(task, list(range(100, 100 + n)))
+    for name, policy in policies.items():
+        ours = np.zeros(n)
+        pool.reset()
+        for t in range(DMC_EPISODE_STEPS):
+            _, reward, *_ = pool.step(np.tile(policy(t), (n, 1)))
+            ours += reward
+        theirs = np.zeros(n)
+        for e in range(n):
+            reference.reset(seed=500 + e)
+            for t in range(DMC_EPISODE_STEPS):
+                theirs[e] += reference.step(policy(t).astype(np.float32))[1]
+        se = np.sqrt(ours.var(ddof=1) / n + theirs.var(ddof=1) / n) + 1e-9
+        assert abs(ours.mean() - theirs.mean()) < 4.5 * se + 1e-6 * abs(theirs.mean()), name
+
+
+def test_a_vmapped_batch_steps_as_its_lanes_alone() -> None:
+    env, params = make_jax_env("dmc/cartpole-swingup")
+    assert isinstance(env, HostEnv)
+
+    def rollout(env: HostEnv, keys: jax.Array) -> np.ndarray:
+        reset = jax.jit(jax.vmap(jax.vmap(env.reset, in_axes=(0, None)), in_axes=(0, None)))
+        step = jax.jit(
+            jax.vmap(jax.vmap(env.step, in_axes=(0, 0, 0, None)), in_axes=(0, 0, 0, None))
+        )
+        obs, state = reset(keys, params)
+        seen = [np.asarray(obs)]
+        for t in range(30):
+            action = jnp.full((*keys.shape, 1), np.sin(t / 5.0))
+            obs, state, *_ = step(keys, state, action, params)
+            seen.append(np.asarray(obs))
+        return np.stack(seen)
+
+    keys = jax.random.split(jax.random.key(0), 6).reshape(3, 2)
+    both = rollout(env, keys)
+    alone = rollout(env.twin(), keys[1:2])
+    assert both.shape == (31, 3, 2, 5)
+    np.testing.assert_array_equal(both[:, 1:2], alone)
+    assert not np.allclose(both[:, 0], both[:, 1])
+
+
+def test_a_step_the_host_did_not_expect_is_refused() -> None:
+    env = make_jax_env("dmc/cartpole-swingup")[0]
+    env._host_reset(np.zeros((2, 2), np.uint32))
+    env._host_step(np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
+    with pytest.raises(RuntimeError, match="got a step out of order"):
+        env._host_step(np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
+    with pytest.raises(RuntimeError, match="a batch of 3 envs for a pool of another size"):
+        env._host_step(np.ones(3, np.int32), np.zeros((3, 1), np.float32))
+
+
+def test_unknown_dmc_task_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"no envpool version of dmc task 'cheetah-fly'; choose"):
+        DmcPool("cheetah-fly", [0])
+    assert gym is not None
