@@ -7,7 +7,6 @@ layout, 1000-step truncation, and the returns of fixed open-loop policies.
 
 from __future__ import annotations
 
-import gymnasium as gym
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -124,7 +123,17 @@ def test_a_step_the_host_did_not_expect_is_refused() -> None:
         env._host_step(np.ones(3, np.int32), np.zeros((3, 1), np.float32))
 
 
+def test_the_committed_dmc_config_passes_the_engines_check() -> None:
+    from pathlib import Path
+
+    from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.jax_engine import _check
+
+    config = build_sweep_config(Path(__file__).parents[2] / "experiments" / "fig8b_dmc.yaml")
+    assert len({run.env for run in config.runs()}) == 17
+    _check(config.runs(), config)
+
+
 def test_unknown_dmc_task_is_refused() -> None:
     with pytest.raises(ValueError, match=r"no envpool version of dmc task 'cheetah-fly'; choose"):
         DmcPool("cheetah-fly", [0])
-    assert gym is not None

@@ -391,6 +391,8 @@ def test_the_jax_engine_accepts_the_mazes() -> None:
         "jax_maze_v1_random_goal_scale",
         "jax_maze_v1_static_scale_gsde",
         "jax_maze_v1_random_goal_scale_gsde",
+        "fig7_maze_v1_static",
+        "fig7_maze_v1_random_goal",
     ],
 )
 def test_the_committed_maze_configs_pass_the_engines_check(name: str) -> None:
