@@ -7,6 +7,7 @@ between cores; processes can. `python -m perlin_rl.envs.host_workers` is the wor
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import signal
 import subprocess
@@ -33,13 +34,15 @@ class HostWorkers:
     :param factory: ``"module:name"`` of a callable that builds the function in a worker
         (e.g. a class ``"perlin_rl.envs.mujoco_maze.batch:PointBatch"``)
     :param workers: the number of worker processes
+    :param kwargs: keyword arguments of `factory`, plain JSON values
     """
 
-    def __init__(self, factory: str, workers: int) -> None:
+    def __init__(self, factory: str, workers: int, **kwargs: Any) -> None:
         if workers < 1:
             raise ValueError(f"workers must be at least 1, got {workers}")
         self.factory = factory
         self.workers = workers
+        self.kwargs = json.dumps(kwargs)
         self._conns: list[tuple[Connection, Connection]] = []
         self._processes: list[subprocess.Popen[bytes]] = []
         self._lock = threading.Lock()
@@ -50,7 +53,7 @@ class HostWorkers:
             from_worker_r, from_worker_w = os.pipe()
             command = [sys.executable, "-m", __name__, str(to_worker_r), str(from_worker_w)]
             process = subprocess.Popen(
-                [*command, self.factory], pass_fds=(to_worker_r, from_worker_w)
+                [*command, self.factory, self.kwargs], pass_fds=(to_worker_r, from_worker_w)
             )
             os.close(to_worker_r)
             os.close(from_worker_w)
@@ -90,7 +93,7 @@ def _load(factory: str) -> Any:
     return getattr(importlib.import_module(module), name)
 
 
-def serve(read_fd: int, write_fd: int, factory: str) -> None:
+def serve(read_fd: int, write_fd: int, factory: str, kwargs: str = "{}") -> None:
     """Answer calls of `factory()` read from `read_fd` until the caller closes it.
 
     Signals to the process group (Ctrl-C, `timeout`) are the caller's to handle: the worker
@@ -98,7 +101,7 @@ def serve(read_fd: int, write_fd: int, factory: str) -> None:
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    fn = _load(factory)()
+    fn = _load(factory)(**json.loads(kwargs))
     receive, send = Connection(read_fd, writable=False), Connection(write_fd, readable=False)
     while True:
         try:
@@ -112,4 +115,4 @@ def serve(read_fd: int, write_fd: int, factory: str) -> None:
 
 
 if __name__ == "__main__":
-    serve(int(sys.argv[1]), int(sys.argv[2]), sys.argv[3])
+    serve(int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4])

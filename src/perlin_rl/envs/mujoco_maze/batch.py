@@ -166,3 +166,61 @@ class PointBatch:
                 physics.forward(d)
                 new_warm[i] = d.qacc_warmstart
         return new_qpos, new_qvel, new_warm
+
+
+class MazeEnvBatch:
+    """Any MujocoMaze Point env's own `step`, for a batch of envs on the host.
+
+    One gymnasium env of the id is kept; for each env of the batch its state (qpos, qvel, warm
+    start) is loaded into an MjData of the pool, which the env is pointed at, and the env's
+    own `step` runs: kinematics, physics with contacts (blocks, balls), the manual collision,
+    the task's reward and termination. So the numbers are the env's, bit for bit, for every
+    task; the price is the env's Python per env and step.
+
+    :param env_id: a ``MujocoMaze/Point...`` id
+    :param env_kwargs: its keyword arguments (e.g. ``contacts``)
+    """
+
+    def __init__(self, env_id: str, **env_kwargs: object) -> None:
+        import gymnasium as gym
+
+        import perlin_rl.envs  # noqa: F401  (registers the ids)
+
+        self.env = gym.make(env_id, **env_kwargs).unwrapped
+        if self.env.agent.name != "Point":
+            raise ValueError(f"{env_id!r} is no Point maze; choose one of: MujocoMaze/Point* ids")
+        self.physics = MjStates(self.env.model)
+        self.obs_dim = int(self.env.observation_space.shape[0])
+
+    def reset_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the env's qpos and qvel before reset noise (`init_qpos`, zeros)."""
+        return self.env.init_qpos.copy(), self.env.init_qvel.copy()
+
+    def __call__(
+        self,
+        qpos: np.ndarray,
+        qvel: np.ndarray,
+        warm: np.ndarray,
+        settle: np.ndarray,
+        time: np.ndarray,
+        action: np.ndarray,
+    ) -> tuple[np.ndarray, ...]:
+        """Step every env once (as `PointBatch`, and the task's reward and observation).
+
+        :param time: (n,) the steps taken in each env's episode
+        :return: qpos, qvel, warm start, observation, reward, terminated, is_success
+        """
+        env, physics, n = self.env, self.physics, len(qpos)
+        outs = [np.empty_like(qpos), np.empty_like(qvel), np.empty_like(warm)]
+        obs = np.empty((n, self.obs_dim))
+        reward, terminated, success = np.empty(n), np.empty(n, bool), np.empty(n, bool)
+        with physics.datas(n) as datas:
+            for i, d in enumerate(datas):
+                physics.load(d, qpos[i], qvel[i], warm[i])
+                if settle[i]:
+                    physics.forward(d)
+                env.data, env.t = d, int(time[i])
+                obs[i], reward[i], terminated[i], _, info = env.step(action[i])
+                success[i] = info["is_success"]
+                outs[0][i], outs[1][i], outs[2][i] = d.qpos, d.qvel, d.qacc_warmstart
+        return (*outs, obs, reward, terminated, success)

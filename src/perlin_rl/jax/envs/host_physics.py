@@ -56,6 +56,6 @@ def _batched(
         flat.append(a if a.dtype == bool else a.astype(np.float64))
     out = fn(*flat)
     return tuple(
-        np.asarray(x).reshape(*lead, *spec.shape).astype(spec.dtype)
+        np.asarray(x).reshape(tuple(lead) + tuple(spec.shape)).astype(spec.dtype)
         for x, spec in zip(out, results, strict=True)
     )

@@ -7,12 +7,14 @@ tasks' host env (envpool, the `envpool` extra) are imported only when one of the
 from __future__ import annotations
 
 import inspect
+import os
 from collections.abc import Callable
 from typing import Any
 
 from gymnax.environments.environment import Environment, EnvParams
 
 from perlin_rl.envs.dmc_pool import DMC_OBSERVATION_KEYS
+from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
 from perlin_rl.extras import extra_needed
 
 
@@ -34,6 +36,16 @@ def _point_maze(random_goal: bool) -> Callable[..., Environment]:
     return make
 
 
+def _mujoco_maze(gym_id: str) -> Callable[..., Environment]:
+    def make(contacts: bool = True) -> Environment:
+        with extra_needed("the JAX MujocoMaze tasks", "envs"):
+            from perlin_rl.jax.envs.maze_host import MujocoMazeHost
+
+        return MujocoMazeHost(gym_id, contacts=contacts, host_workers=os.cpu_count() or 1)
+
+    return make
+
+
 def _dmc(task: str) -> Callable[[], Environment]:
     def make() -> Environment:
         from perlin_rl.jax.envs.host_env import dmc_host_env
@@ -47,6 +59,11 @@ _ENVS: dict[str, Callable[..., Environment]] = {
     "MountainCarContinuous-v0": _mountain_car,
     "PerlinRL/MazeStatic-v1": _point_maze(random_goal=False),
     "PerlinRL/MazeRandomGoal-v1": _point_maze(random_goal=True),
+    **{
+        gym_id: _mujoco_maze(gym_id)
+        for gym_id, kwargs in MUJOCO_MAZE_IDS.items()
+        if kwargs["agent"] == "Point"
+    },
     **{f"dm_control/{task}-v0": _dmc(task) for task in DMC_OBSERVATION_KEYS},
 }
 
