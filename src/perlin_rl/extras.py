@@ -35,6 +35,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
         "tensorboard",
     ),
     "ray": ("ray",),
+    "sbx": ("sbx", "jax", "flax", "optax", "tensorflow_probability"),
 }
 """The top-level modules that each extra of pyproject.toml installs itself."""
 
@@ -42,6 +43,7 @@ EXTRA_INCLUDES: dict[str, tuple[str, ...]] = {
     "envs": ("sb3",),
     "experiments": ("sb3",),
     "ray": ("experiments", "sb3"),
+    "sbx": ("sb3",),
 }
 """The extras that an extra installs too (``perlin-rl[sb3]`` among its requirements)."""
 
