@@ -58,6 +58,8 @@ nav:
   - Guides:
       - Noise processes and metrics: noise.md
       - Stable-Baselines3 and the RL Zoo: sb3.md
+      - sbx, Stable-Baselines in JAX: sbx.md
+      - Coming from pink-noise-rl: pink_noise_rl.md
       - Environments and presets: envs.md
       - Sweeps and reports: harness.md
       - JAX noises and the many-seed trainer: jax.md
@@ -72,4 +74,5 @@ nav:
       - perlin_rl.envs: api/envs.md
       - perlin_rl.experiments: api/experiments.md
       - perlin_rl.jax: api/jax.md
+      - perlin_rl.sbx: api/sbx.md
       - perlin_rl.zoo: api/zoo.md

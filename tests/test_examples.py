@@ -19,6 +19,7 @@ ARGS = {
     "noise_trace.py": ["--steps", "300", "--out", "trace.png"],
     "ppo_pendulum.py": ["--timesteps", "1024"],
     "sac_td3_pendulum.py": ["--timesteps", "100"],
+    "sbx_sac_pendulum.py": ["--timesteps", "100"],
     "custom_noise.py": ["--timesteps", "1024"],
     "cleanrl_ppo.py": ["--total-timesteps", "2048", "--update-epochs", "2"],
     "sweep_report.py": [
@@ -72,6 +73,13 @@ def test_sac_and_td3_with_perlin_noise(run_example) -> None:
     out = run_example("sac_td3_pendulum.py")
     assert re.search(r"^SAC: return -[\d.]+", out, re.M)
     assert re.search(r"^TD3: return -[\d.]+", out, re.M)
+
+
+@pytest.mark.slow
+def test_sbx_sac_with_perlin_noise_saves_and_loads(run_example) -> None:
+    out = run_example("sbx_sac_pendulum.py")
+    assert "noise: NoiseStreams(kind='perlin', k_speed=0.33, n_envs=1)" in out
+    assert re.search(r"^SAC \(sbx\): return -[\d.]+", out, re.M)
 
 
 @pytest.mark.slow
