@@ -1,10 +1,13 @@
+import subprocess
+import sys
+
 import gymnasium as gym
 import jax.numpy as jnp
 import numpy as np
 import pytest
 from sbx import SAC, TD3
 
-from perlin_rl.noise import make_noise
+from perlin_rl.noise import NOISE_KINDS, make_noise
 from perlin_rl.sbx import (
     NoiseResetVecEnv,
     NoiseStreams,
@@ -237,3 +240,24 @@ def test_make_model_refuses_bad_input_in_one_line(kwargs, match):
 def test_a_discrete_action_space_is_refused():
     with pytest.raises(ValueError, match="continuous Box action space"):
         make_model("PPO", gym.make("CartPole-v1"))
+
+
+@pytest.mark.parametrize("kind", NOISE_KINDS)
+def test_every_noise_kind_streams_and_round_trips_its_state(kind):
+    streams = NoiseStreams(kind, None, action_dim=2, seed=SEED)
+    streams.bind(3)
+    assert streams.training_eps().shape == (3, 2)
+    copy = NoiseStreams(kind, None, action_dim=2, seed=0)
+    copy.load_state_json(streams.state_json())
+    np.testing.assert_array_equal(copy.training_eps(), streams.training_eps())
+
+
+def test_importing_perlin_rl_sbx_imports_neither_sb3_nor_jax_of_ours_and_patches_nothing():
+    code = (
+        "import sys, sbx; before = (sbx.SAC.policy_aliases, sbx.PPO.policy_aliases);"
+        "import perlin_rl.sbx;"
+        "assert (sbx.SAC.policy_aliases, sbx.PPO.policy_aliases) == before;"
+        "print(sorted(m for m in sys.modules if m.startswith(('perlin_rl.sb3', 'perlin_rl.jax'))))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
