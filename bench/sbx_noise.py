@@ -1,10 +1,11 @@
 """Benchmark of sbx training throughput (env steps per second) with our noise and with sbx's own.
 
 sbx's plain ``MlpPolicy`` (its white draws inside jit) against ``perlin_rl.sbx.make_model``
-with white and Perlin noise, SAC and PPO on Pendulum-v1, side by side in one process with
-interleaved repeats (load from other processes hits every variant alike); each ratio is the
-median over repeats of ours / sbx's. Then the cost of one stochastic action by the two ways eps
-can enter sbx's jitted sampling: from our numpy stream, or from a JAX noise inside the jit.
+with white and Perlin noise, SAC's collection (no updates) and PPO on Pendulum-v1, side by side
+in one process with interleaved repeats (load from other processes hits every variant alike);
+each ratio is the median over repeats of ours / sbx's. Then the cost of one stochastic action by
+the two ways eps can enter sbx's jitted sampling: from our numpy stream, or from a JAX noise
+inside the jit.
 Run: ``.venv/bin/python bench/sbx_noise.py [--repeats 3]``.
 """
 
@@ -33,7 +34,9 @@ from perlin_rl.sbx.policies import sample_squashed
 REFERENCE = "sbx MlpPolicy"
 SETTINGS: dict[str, tuple[type[BaseAlgorithm], int, int, dict[str, Any]]] = {
     # algo: (class, envs, steps per repeat, hyper-parameters)
-    "SAC": (SAC, 1, 400, {"learning_starts": 0}),
+    # SAC's updates are sbx's own code whatever the noise: gradient_steps=0 times what the
+    # noise changes, the collection (a policy action per step from the first step on).
+    "SAC": (SAC, 1, 1000, {"learning_starts": 0, "gradient_steps": 0}),
     "PPO": (PPO, 4, 2048, {"n_steps": 256, "batch_size": 256, "n_epochs": 4}),
 }
 
