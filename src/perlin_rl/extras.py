@@ -36,6 +36,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     ),
     "ray": ("ray",),
     "envpool": ("envpool",),
+    "sbx": ("sbx", "jax", "flax", "optax", "tensorflow_probability"),
 }
 """The top-level modules that each extra of pyproject.toml installs itself."""
 
@@ -44,6 +45,7 @@ EXTRA_INCLUDES: dict[str, tuple[str, ...]] = {
     "experiments": ("sb3",),
     "ray": ("experiments", "sb3"),
     "envpool": ("experiments", "sb3"),
+    "sbx": ("sb3",),
 }
 """The extras that an extra installs too (``perlin-rl[sb3]`` among its requirements)."""
 
