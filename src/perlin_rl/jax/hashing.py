@@ -12,7 +12,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from perlin_rl.noise.hashing import _MUL1, _MUL2, _TWO_PI, GOLDEN
+from perlin_rl.noise.hashing import GOLDEN, SPLITMIX_MUL1, SPLITMIX_MUL2, TWO_PI
 
 _MASK32 = 0xFFFFFFFF
 _MASK16 = 0xFFFF
@@ -110,8 +110,8 @@ def mix64(z: U64) -> U64:
 
     :param z: the keys
     """
-    z = mul(_xor_shift_right(z, 30), _MUL1)
-    z = mul(_xor_shift_right(z, 27), _MUL2)
+    z = mul(_xor_shift_right(z, 30), SPLITMIX_MUL1)
+    z = mul(_xor_shift_right(z, 27), SPLITMIX_MUL2)
     return _xor_shift_right(z, 31)
 
 
@@ -147,7 +147,7 @@ def unit_angle(key: U64) -> jax.Array:
 
     :param key: the keys
     """
-    return (key.hi >> 8).astype(jnp.float32) * jnp.float32(_TWO_PI / 2**24)
+    return (key.hi >> 8).astype(jnp.float32) * jnp.float32(TWO_PI / 2**24)
 
 
 def standard_normal_pair(key: U64) -> tuple[jax.Array, jax.Array]:
@@ -156,6 +156,6 @@ def standard_normal_pair(key: U64) -> tuple[jax.Array, jax.Array]:
     :param key: the keys
     """
     u1 = ((key.hi >> 8) + 1).astype(jnp.float32) * jnp.float32(2.0**-24)
-    u2 = (key.lo >> 8).astype(jnp.float32) * jnp.float32(_TWO_PI * 2.0**-24)
+    u2 = (key.lo >> 8).astype(jnp.float32) * jnp.float32(TWO_PI * 2.0**-24)
     radius = jnp.sqrt(jnp.float32(-2.0) * jnp.log(u1))
     return radius * jnp.cos(u2), radius * jnp.sin(u2)

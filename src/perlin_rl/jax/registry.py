@@ -17,7 +17,7 @@ from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.jax.ou import OUNoise
 from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
-from perlin_rl.noise.registry import GSDE, _check_names
+from perlin_rl.noise.registry import GSDE, check_names
 
 _CLASSES: dict[str, type[JaxNoise]] = {
     cls.kind: cls
@@ -47,7 +47,7 @@ def make_jax_noise(kind: str, n_dims: int, **kwargs: Any) -> JaxNoise:
     :param kwargs: the parameters of that kind (see `perlin_rl.noise.noise_params(kind)`)
     :return: the noise
     """
-    _check_names(kind, kwargs, JAX_NOISE_KINDS)
+    check_names(kind, kwargs, JAX_NOISE_KINDS)
     return _CLASSES[kind](n_dims, **kwargs)
 
 

@@ -8,9 +8,12 @@ from __future__ import annotations
 import numpy as np
 
 GOLDEN = 0x9E3779B97F4A7C15
-_MUL1 = 0xBF58476D1CE4E5B9
-_MUL2 = 0x94D049BB133111EB
-_TWO_PI = 2.0 * np.pi
+SPLITMIX_MUL1 = 0xBF58476D1CE4E5B9
+"""The first multiplier of splitmix64's finaliser (the JAX twin uses the same)."""
+SPLITMIX_MUL2 = 0x94D049BB133111EB
+"""The second multiplier of splitmix64's finaliser."""
+TWO_PI = 2.0 * np.pi
+"""The span of the uniform angles the hash gives."""
 
 
 def mix64(z: np.ndarray) -> np.ndarray:
@@ -20,9 +23,9 @@ def mix64(z: np.ndarray) -> np.ndarray:
     :return: the mixed uint64 array (multiplication wraps modulo 2^64)
     """
     z = z ^ (z >> 30)
-    z *= _MUL1
+    z *= SPLITMIX_MUL1
     z ^= z >> 27
-    z *= _MUL2
+    z *= SPLITMIX_MUL2
     z ^= z >> 31
     return z
 
@@ -60,7 +63,7 @@ def unit_angle(key: np.ndarray, dtype: type = np.float64) -> np.ndarray:
     :param dtype: float type of the result
     :return: angles of `dtype`
     """
-    return (key >> 40).astype(dtype) * dtype(_TWO_PI / 2**24)
+    return (key >> 40).astype(dtype) * dtype(TWO_PI / 2**24)
 
 
 def standard_normal_pair(
@@ -76,9 +79,9 @@ def standard_normal_pair(
     """
     if dtype == np.float32:
         u1 = ((key >> 40) + 1).astype(np.float32) * np.float32(2.0**-24)
-        u2 = ((key >> 8) & 0xFFFFFF).astype(np.float32) * np.float32(_TWO_PI * 2.0**-24)
+        u2 = ((key >> 8) & 0xFFFFFF).astype(np.float32) * np.float32(TWO_PI * 2.0**-24)
     else:
         u1 = ((key >> 32) + 1).astype(np.float64) * 2.0**-32
-        u2 = (key & 0xFFFFFFFF).astype(np.float64) * (_TWO_PI * 2.0**-32)
+        u2 = (key & 0xFFFFFFFF).astype(np.float64) * (TWO_PI * 2.0**-32)
     radius = np.sqrt(dtype(-2.0) * np.log(u1))
     return radius * np.cos(u2), radius * np.sin(u2)

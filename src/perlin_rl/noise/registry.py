@@ -76,7 +76,7 @@ def check_exploration(
     :param noise_only: refuse gSDE, which no noise process implements
     :raises ValueError: naming the bad kind, parameter or value and the allowed ones
     """
-    _check_names(kind, kwargs or {}, NOISE_KINDS if noise_only else EXPLORATIONS)
+    check_names(kind, kwargs or {}, NOISE_KINDS if noise_only else EXPLORATIONS)
     if kind == GSDE:
         freq = (kwargs or {}).get("sde_sample_freq", DEFAULT_SDE_SAMPLE_FREQ)
         if isinstance(freq, bool) or not isinstance(freq, int):
@@ -92,7 +92,16 @@ def _check_kind(kind: str, kinds: tuple[str, ...]) -> None:
     check_choice("noise", kind, kinds)
 
 
-def _check_names(kind: str, kwargs: Mapping[str, Any], kinds: tuple[str, ...]) -> None:
+def check_names(kind: str, kwargs: Mapping[str, Any], kinds: tuple[str, ...]) -> None:
+    """Check an exploration kind among `kinds` and the names (not values) of its parameters.
+
+    The wording of every registry: numpy's `make_noise` and JAX's `make_jax_noise` alike.
+
+    :param kind: the kind asked for
+    :param kwargs: its parameters
+    :param kinds: the kinds allowed here
+    :raises ValueError: naming the bad kind or parameter and the allowed ones
+    """
     _check_kind(kind, kinds)
     allowed = exploration_params(kind)
     unknown = [name for name in kwargs if name not in allowed]
@@ -116,5 +125,5 @@ def make_noise(
     :param kwargs: the parameters of that kind (see `noise_params(kind)`)
     :return: the process; `make_noise(p.kind, p.shape, seed, **p.params)` rebuilds it
     """
-    _check_names(kind, kwargs, NOISE_KINDS)
+    check_names(kind, kwargs, NOISE_KINDS)
     return _CLASSES[kind](shape, seed, **kwargs)

@@ -16,7 +16,7 @@ from flax import linen as nn
 from flax import struct
 
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
-from perlin_rl.jax.ppo.networks import Critic, _mlp, orthogonal
+from perlin_rl.jax.ppo.networks import Critic, mlp, orthogonal
 
 # SB3's `epsilon` of the distribution, added to the variance before its square root.
 GSDE_EPSILON = 1e-6
@@ -68,7 +68,7 @@ class GSDEActor(nn.Module):
             the latent (n, hidden[-1]) with its gradient stopped
         """
         head = nn.Dense(self.action_dim, kernel_init=orthogonal(0.01))
-        latent = _mlp(obs, self.hidden)
+        latent = mlp(obs, self.hidden)
         init = nn.initializers.constant(self.log_std_init)
         log_std = self.param("log_std", init, (self.hidden[-1], self.action_dim))
         latent_sde = jax.lax.stop_gradient(latent)

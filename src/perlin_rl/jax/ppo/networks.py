@@ -73,7 +73,15 @@ def orthogonal(scale: float = 1.0) -> nn.initializers.Initializer:
     return init
 
 
-def _mlp(x: jax.Array, hidden: tuple[int, ...]) -> jax.Array:
+def mlp(x: jax.Array, hidden: tuple[int, ...]) -> jax.Array:
+    """Apply tanh Dense layers of widths `hidden` with orthogonal(sqrt 2) kernels (SB3's MLP).
+
+    Called inside a flax module's compact method: the actor's and the critic's trunk.
+
+    :param x: the input (..., features)
+    :param hidden: the widths of the layers
+    :return: the last layer's output
+    """
     for width in hidden:
         dense = nn.Dense(width, kernel_init=orthogonal(math.sqrt(2)))
         x = jnp.tanh(dense(x))
@@ -119,7 +127,7 @@ class Actor(nn.Module):
         std = check_std(self.std)
         # The head is made first, so its parameters keep their name (and init key) of before.
         head = nn.Dense(self.action_dim, kernel_init=orthogonal(0.01))
-        latent = _mlp(obs, self.hidden)
+        latent = mlp(obs, self.hidden)
         mean = head(latent)
         if std == "softplus":
             linear = nn.Dense(self.action_dim, kernel_init=orthogonal(0.01), name="std_net")
@@ -144,7 +152,7 @@ class Critic(nn.Module):
         :param obs: normalised observations (..., obs_dim)
         """
         head = nn.Dense(1, kernel_init=orthogonal(1.0))
-        return head(_mlp(obs, self.hidden))[..., 0]
+        return head(mlp(obs, self.hidden))[..., 0]
 
 
 def gaussian_log_prob(mean: jax.Array, log_std: jax.Array, action: jax.Array) -> jax.Array:

@@ -1,0 +1,16 @@
+"""`perlin-rl train` or `sweep` with runs that only sleep, for the signal tests."""
+
+import sys
+from functools import partial
+
+from sweep_fakes import slow_run
+
+from perlin_rl import cli
+from perlin_rl.experiments import sweep
+
+if __name__ == "__main__":
+    # The CLI looks `train` and `run_sweep` up when it runs, so this swaps the training for a
+    # sleep.
+    sweep.train = partial(sweep.train, run_fn=slow_run)
+    sweep.run_sweep = partial(sweep.run_sweep, run_fn=slow_run)
+    sys.exit(cli.main(sys.argv[1:]))
