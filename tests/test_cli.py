@@ -1,5 +1,7 @@
+import contextlib
 import os
 import signal
+import socket
 import sqlite3
 import subprocess
 import sys
@@ -15,6 +17,7 @@ from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.experiments.sweep import plan
 
 MC = "MountainCarContinuous-v0"
+SWEEP = ["sweep", "--env", MC, "--noises", "white", "--seeds", "1"]
 TINY = [
     "--set",
     "eval_every=1024",
@@ -86,6 +89,33 @@ TINY = [
         ),
         (["sweep", "--noises", "white", "--seeds", "1"], "at least one env"),
         (
+            [*SWEEP, "--backend", "jax", "--workers", "3"],
+            "the jax backend does not take --workers; choose a backend that does: local, ray",
+        ),
+        (
+            [*SWEEP, "--backend", "jax", "--ray-address", "127.0.0.1:1"],
+            "the jax backend does not take --ray-address; choose a backend that does: ray",
+        ),
+        (
+            [*SWEEP, "--ray-address", "127.0.0.1:1"],
+            "the local backend does not take --ray-address; choose a backend that does: ray",
+        ),
+        ([*SWEEP, "--backend", "foo"], "unknown backend 'foo'; choose one of: local, ray, jax"),
+        (
+            [
+                "sweep",
+                "--env",
+                "Pendulum-v1",
+                "--noises",
+                "white",
+                "--seeds",
+                "1",
+                "--backend",
+                "jax",
+            ],
+            "env 'Pendulum-v1' has no JAX version; choose one of:",
+        ),
+        (
             ["sweep", "--env", "CartPole-v1", "--noises", "white", "--seeds", "1"],
             "env 'CartPole-v1': exploration noise needs a continuous Box action space",
         ),
@@ -123,12 +153,26 @@ TINY = [
         ),
     ],
 )
-def test_bad_input_exits_2_with_one_line(tmp_path, capsys, argv, message):
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, monkeypatch, argv, message):
+    # The jax backend's check sets XLA's flags: only for this test.
+    monkeypatch.setenv("XLA_FLAGS", os.environ.get("XLA_FLAGS", ""))
     assert main([*argv, "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert message in err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "out").exists()  # nothing started, nothing written
+
+
+def test_a_ray_address_that_is_not_ray_exits_2_quietly_before_anything_is_written(tmp_path, capsys):
+    with socket.create_server(("127.0.0.1", 0)) as listener:
+        address = f"127.0.0.1:{listener.getsockname()[1]}"
+        argv = [*SWEEP, "--backend", "ray", "--ray-address", address, "--out", str(tmp_path / "o")]
+        start = time.monotonic()
+        assert main(argv) == 2
+        assert time.monotonic() - start < 10.0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "answers, but not as a Ray server" in err
+    assert not (tmp_path / "o").exists()
 
 
 def test_timesteps_take_whole_floats_and_the_help_says_the_rounding(capsys):
@@ -334,7 +378,7 @@ def _wait_for_status(out: Path, status: str, timeout: float = 60.0) -> None:
 def test_sigterm_stops_train_like_ctrl_c(tmp_path):
     here = Path(__file__).parent / "experiments"
     driver = subprocess.Popen(
-        [sys.executable, str(here / "_train_driver.py"), *WRITERS["train"], "--out", str(tmp_path)],
+        [sys.executable, str(here / "_cli_driver.py"), *WRITERS["train"], "--out", str(tmp_path)],
         env={**os.environ, "FAKE_RUN_SECONDS": "120", "PYTHONPATH": os.pathsep.join(sys.path)},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
@@ -351,3 +395,49 @@ def test_sigterm_stops_train_like_ctrl_c(tmp_path):
     assert "Traceback" not in err
     with ResultsStore.in_dir(tmp_path, readonly=True) as store:
         assert store.counts() == {"pending": 1, "running": 0, "complete": 0, "failed": 0}
+
+
+def _wait_for_files(folder: Path, count: int, timeout: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout
+    while len(list(folder.iterdir())) < count:
+        if time.monotonic() > deadline:
+            raise AssertionError(f"fewer than {count} files in {folder} after {timeout} s")
+        time.sleep(0.1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sender", ["killpg", "timeout"])
+def test_sigterm_to_the_process_group_stops_a_sweep_with_no_run_left_running(tmp_path, sender):
+    # Issue 28 item 7: the workers get the signal too; `timeout` sends it to the driver, then
+    # to its whole group.
+    here = Path(__file__).parent / "experiments"
+    markers, log, out = tmp_path / "started", tmp_path / "log", tmp_path / "out"
+    markers.mkdir()
+    argv = [*WRITERS["sweep"][:-1], "2", "--workers", "2", "--out", str(out)]
+    env = {**os.environ, "FAKE_RUN_SECONDS": "120", "FAKE_RUN_MARKERS": str(markers)}
+    env["PYTHONPATH"] = os.pathsep.join(sys.path)
+    with open(log, "w") as output:
+        driver = subprocess.Popen(
+            [sys.executable, str(here / "_cli_driver.py"), *argv],
+            env=env,
+            stdout=output,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+    try:
+        _wait_for_files(markers, 2)  # both runs are sleeping in their workers
+        if sender == "timeout":
+            os.kill(driver.pid, signal.SIGTERM)
+            # The driver may handle the first before the second arrives: one request still.
+            time.sleep(0.2)
+        os.killpg(driver.pid, signal.SIGTERM)
+        driver.wait(timeout=30)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(driver.pid, signal.SIGKILL)
+    text = log.read_text()
+    assert driver.returncode == 130, text
+    assert "stopping: finished runs are kept, rerun to resume" in text
+    assert "Traceback" not in text
+    with ResultsStore.in_dir(out, readonly=True) as store:
+        assert store.counts() == {"pending": 2, "running": 0, "complete": 0, "failed": 0}

@@ -5,6 +5,7 @@ Each check runs in a fresh interpreter, as import side effects happen once per p
 
 from __future__ import annotations
 
+import ast
 import importlib.metadata
 import json
 import os
@@ -238,3 +239,54 @@ def test_a_suite_without_its_dependencies_names_the_envs_extra():
         "suite 'x' needs no_such_module_xyz (not installed): pip install \"perlin-rl[envs]\", "
         "or only what it needs: pip install no-such-pkg==1"
     )
+
+
+def _imports_of_the_package() -> dict[str, list[tuple[str, str]]]:
+    # Module -> the (module, name) pairs it imports from the package, read from the source.
+    src = ROOT / "src"
+    found: dict[str, list[tuple[str, str]]] = {}
+    for path in sorted((src / "perlin_rl").rglob("*.py")):
+        module = ".".join(path.relative_to(src).with_suffix("").parts).removesuffix(".__init__")
+        pairs = found.setdefault(module, [])
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("perlin_rl"):
+                pairs += [(node.module, alias.name) for alias in node.names]
+            elif isinstance(node, ast.Import):
+                pairs += [(a.name, "") for a in node.names if a.name.startswith("perlin_rl.")]
+    return found
+
+
+def test_no_module_imports_another_modules_private_names():
+    private = [
+        f"{module} imports {name} from {source}"
+        for module, pairs in _imports_of_the_package().items()
+        for source, name in pairs
+        if name.startswith("_") and source != module
+    ]
+    assert private == []
+
+
+def test_the_modules_of_the_package_import_each_other_without_a_cycle():
+    imports = _imports_of_the_package()
+    edges = {
+        module: {
+            f"{source}.{name}" if f"{source}.{name}" in imports else source
+            for source, name in pairs
+            if source in imports or f"{source}.{name}" in imports
+        }
+        for module, pairs in imports.items()
+    }
+    state: dict[str, str] = {}
+
+    def cycle_from(module: str, path: list[str]) -> list[str] | None:
+        state[module] = "open"
+        for target in sorted(edges[module] - {module}):
+            if state.get(target) == "open":
+                return [*path, module, target]
+            if target not in state and (found := cycle_from(target, [*path, module])):
+                return found
+        state[module] = "done"
+        return None
+
+    cycles = [c for m in sorted(edges) if m not in state and (c := cycle_from(m, []))]
+    assert cycles == []

@@ -6,7 +6,6 @@ Each subcommand is added by a small `_add_<name>` function that sets `func`; `ma
 from __future__ import annotations
 
 import argparse
-import os
 import sqlite3
 import sys
 from collections.abc import Sequence
@@ -165,24 +164,7 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=_run_train)
 
 
-HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"
-
-
-def _one_xla_device_per_core() -> None:
-    """Split XLA's CPU into one device per core, which `train_many` shards its lanes over.
-
-    Runs before jax starts (XLA reads its flags once); a device count already in XLA_FLAGS is
-    kept. GPUs are not affected.
-    """
-    flags = os.environ.get("XLA_FLAGS", "")
-    if HOST_DEVICES_FLAG not in flags:
-        cores = len(os.sched_getaffinity(0))
-        os.environ["XLA_FLAGS"] = f"{flags} {HOST_DEVICES_FLAG}={cores}".strip()
-
-
 def _run_sweep(args: argparse.Namespace) -> int:
-    if args.backend == "jax":
-        _one_xla_device_per_core()
     from perlin_rl.experiments.config_parsing import build_sweep_config
     from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep
@@ -197,10 +179,6 @@ def _run_sweep(args: argparse.Namespace) -> int:
     }
     config = build_sweep_config(args.config, values, args.set)
     check_action_spaces(config.all_envs())
-    if args.backend == "jax":
-        from perlin_rl.experiments.jax_engine import run_jax_sweep
-
-        return _finish(run_jax_sweep(config, args.out), args.out)
     try:
         summary = run_sweep(
             config,
@@ -234,14 +212,18 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
         "--backend",
         default="local",
         help="local (process pool, default), ray, or jax (each env's seeds and noises vmapped "
-        "in one program; needs perlin-rl[jax])",
+        "in one program, on one XLA device per core; needs perlin-rl[jax]); a backend refuses "
+        "the options it does not take",
     )
-    parser.add_argument("--workers", type=int, help="runs at once (default: CPU count)")
+    parser.add_argument("--workers", type=int, help="runs at once (local, ray; default: CPU count)")
     parser.add_argument(
-        "--ray-address", help="address of a running Ray cluster (default: start a local Ray)"
+        "--ray-address",
+        help="address of a running Ray cluster (ray; default: start a local Ray)",
     )
     parser.add_argument(
-        "--retry-failed", action="store_true", help="also rerun the runs that failed"
+        "--retry-failed",
+        action="store_true",
+        help="also rerun the runs that failed (every backend)",
     )
     parser.add_argument("--out", required=True, help="output dir")
     parser.set_defaults(func=_run_sweep)

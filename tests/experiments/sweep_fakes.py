@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.config import RunConfig, SweepConfig
 from perlin_rl.experiments.store import EvalRecord
 
 EVALS = (0, 50, 100)
@@ -41,5 +42,18 @@ def dying_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
 
 
 def slow_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
+    # A file per run that started, for tests that signal a sweep whose runs are under way.
+    markers = os.environ.get("FAKE_RUN_MARKERS")
+    if markers:
+        (Path(markers) / config.run_id.replace("/", "_")).touch()
     time.sleep(float(os.environ.get("FAKE_RUN_SECONDS", "0.5")))
     return expected_records(config)
+
+
+def one_then_raising_programs(
+    config: SweepConfig, runs: Sequence[RunConfig], send: Callable[[tuple], None]
+) -> None:
+    # A jax engine's programs (`JaxBackend(programs=...)`): one call's run, then an error.
+    send(("say", "fake engine: first call done"))
+    send(("done", runs[0].run_id, expected_records(runs[0]), 1.0))
+    raise RuntimeError("the program diverged on purpose")

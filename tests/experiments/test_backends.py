@@ -1,5 +1,6 @@
 import ipaddress
 import os
+import socket
 import time
 from contextlib import suppress
 from pathlib import Path
@@ -9,9 +10,11 @@ import sweep_fakes
 
 from perlin_rl.experiments.config import SweepConfig
 from perlin_rl.experiments.config_parsing import validate
+from perlin_rl.experiments.driver import drive
+from perlin_rl.experiments.jax_engine import JaxBackend
 from perlin_rl.experiments.ray_backend import LOOPBACK, check_ray_address, start_local_ray
 from perlin_rl.experiments.store import ResultsStore
-from perlin_rl.experiments.sweep import run_sweep
+from perlin_rl.experiments.sweep import plan, run_sweep
 
 # A tiny real sweep: 2 noises x 2 seeds, 2048 steps of PPO with short rollouts.
 TINY = {
@@ -48,6 +51,33 @@ def test_a_ray_address_that_does_not_answer_fails_fast():
     with pytest.raises(ValueError, match="does not answer"):
         check_ray_address("ray://127.0.0.1:1", timeout=2.0)
     assert time.monotonic() - start < 3.0
+
+
+def test_a_port_that_answers_but_is_not_ray_is_refused_quickly():
+    # Issue 28 item 14: a plain TCP listener (the kernel accepts for it) that never speaks.
+    with socket.create_server(("127.0.0.1", 0)) as listener:
+        address = f"127.0.0.1:{listener.getsockname()[1]}"
+        start = time.monotonic()
+        with pytest.raises(ValueError, match=f"'{address}' answers, but not as a Ray server"):
+            check_ray_address(address, timeout=1.0)
+        assert time.monotonic() - start < 2.0
+
+
+@pytest.mark.slow
+def test_the_address_of_a_ray_head_passes_the_check(local_ray):
+    check_ray_address(local_ray.get_runtime_context().gcs_address, timeout=5.0)
+
+
+def test_the_jax_backend_keeps_what_its_process_sent_and_fails_the_rest(tmp_path, capfd):
+    config = validate(SweepConfig, {**TINY, "seeds": 1})
+    with ResultsStore.in_dir(tmp_path) as store:
+        todo = plan(store, config)
+        backend = JaxBackend(config, programs=sweep_fakes.one_then_raising_programs)
+        summary = drive(store, todo, backend, len(todo))
+        assert [r["status"] for r in store.runs()] == ["complete", "failed"]
+        assert len(store.records(todo[0].run_id)) == len(sweep_fakes.EVALS) + 1
+    assert summary.failures == {todo[1].run_id: "RuntimeError: the program diverged on purpose"}
+    assert "fake engine: first call done" in capfd.readouterr().err
 
 
 @pytest.mark.slow

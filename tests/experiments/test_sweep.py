@@ -116,13 +116,28 @@ def test_a_second_driver_on_the_same_dir_is_refused(tmp_path):
     ("kwargs", "message"),
     [
         ({"workers": 0}, "workers must be > 0"),
-        ({"backend": "slurm"}, "unknown backend 'slurm'; choose one of: local, ray"),
-        ({"ray_address": "127.0.0.1:1"}, "needs the ray backend"),
+        ({"backend": "slurm"}, "unknown backend 'slurm'; choose one of: local, ray, jax"),
+        (
+            {"ray_address": "127.0.0.1:1"},
+            "the local backend does not take --ray-address; choose a backend that does: ray",
+        ),
+        (
+            {"backend": "jax", "workers": 3},
+            "the jax backend does not take --workers; choose a backend that does: local, ray",
+        ),
+        (
+            {"backend": "jax", "ray_address": "127.0.0.1:1"},
+            "the jax backend does not take --ray-address",
+        ),
+        # Item 3 of issue 28: the jax engine's own checks run before the store is created.
+        ({"backend": "jax", "envs": ["Pendulum-v1"]}, "'Pendulum-v1' has no JAX version"),
     ],
 )
 def test_bad_backend_arguments_touch_nothing(tmp_path, kwargs, message):
+    options = {key: value for key, value in kwargs.items() if key != "envs"}
+    config = sweep_config(envs=kwargs.get("envs", GRID["envs"]))
     with pytest.raises(ValueError, match=message):
-        run_sweep(sweep_config(), tmp_path / "out", run_fn=sweep_fakes.fake_run, **kwargs)
+        run_sweep(config, tmp_path / "out", run_fn=sweep_fakes.fake_run, **options)
     assert not (tmp_path / "out").exists()
 
 

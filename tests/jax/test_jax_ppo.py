@@ -1,15 +1,19 @@
 import os
+import signal
 import subprocess
 import sys
+import time
+from contextlib import suppress
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from perlin_rl.experiments.config import SweepConfig
-from perlin_rl.experiments.jax_engine import lane_records, policy_std, run_jax_sweep
+from perlin_rl.experiments.jax_engine import lane_records, policy_std, train_programs
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.store import ResultsStore
+from perlin_rl.experiments.sweep import run_sweep
 from perlin_rl.jax.ppo.algorithm import TrainStats, count_step
 from perlin_rl.jax.ppo.evaluation import Evaluation
 from perlin_rl.jax.ppo.trainer import (
@@ -104,7 +108,8 @@ def test_the_jerk_order_is_the_envs() -> None:
 def test_what_the_engine_cannot_run_is_refused(tmp_path: Path, change: dict, message: str) -> None:
     config = SweepConfig(**{"envs": [ENV], "noises": ["perlin"], "seeds": 1, **change})
     with pytest.raises(ValueError, match=message):
-        run_jax_sweep(config, tmp_path)
+        run_sweep(config, tmp_path / "out", backend="jax")
+    assert not (tmp_path / "out").exists()  # refused before the store (and its lock) exist
 
 
 def _stored(out: Path) -> tuple[str | None, dict[tuple[str, str, int], dict]]:
@@ -115,7 +120,9 @@ def _stored(out: Path) -> tuple[str | None, dict[tuple[str, str, int], dict]]:
 
 
 @pytest.mark.slow
-def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: Path) -> None:
+def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     config = SweepConfig(
         envs=[ENV],
         noises=["perlin", "white"],
@@ -124,8 +131,16 @@ def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: P
         eval_every=2048,
         eval_episodes=2,
     )
-    summary = run_jax_sweep(config, tmp_path)
+    summary = run_sweep(config, tmp_path, backend="jax")
     assert (summary.complete, summary.total) == (4, 4)
+    # The size line of every backend, then compilation as a phase and a line per call.
+    out, err = capsys.readouterr()
+    assert "sweep: 4 runs (1 envs x 2 noises x 2 seeds) of 4,096 steps" in out
+    lines = [line for line in err.splitlines() if line.startswith("jax: ")]
+    assert lines[0] == f"jax: compiling {ENV} (2 noises x 2 seeds, 1 calls)"
+    assert lines[1].startswith(f"jax: compiled {ENV} in ")
+    assert lines[2].startswith(f"jax: {ENV} call 1/1: 4/4 runs done, ")
+    assert lines[2].endswith(" steps/s") and len(lines) == 3
     engine, rows = _stored(tmp_path)
     assert engine == "jax"
     run = {
@@ -146,7 +161,7 @@ def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(tmp_path: P
         assert train["msj"] < 0.7 * rows[run["white", seed], "train", 4096]["msj"]
     assert write_report(tmp_path, reps=50).is_file()
     # A resumed sweep has nothing left to do.
-    assert run_jax_sweep(config, tmp_path).complete == 4
+    assert run_sweep(config, tmp_path, backend="jax").complete == 4
 
 
 @pytest.mark.parametrize(
@@ -164,9 +179,7 @@ def test_a_lane_width_below_one_is_refused() -> None:
         lane_width(2, 4, 0)
 
 
-def test_an_interrupted_engine_keeps_the_calls_that_ended(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_an_interrupted_engine_sends_the_calls_that_ended(monkeypatch: pytest.MonkeyPatch) -> None:
     import perlin_rl.jax.ppo.trainer as trainer
 
     def first_call_then_interrupt(*args: object, on_part: LanePart, **kwargs: object) -> None:
@@ -177,16 +190,12 @@ def test_an_interrupted_engine_keeps_the_calls_that_ended(
 
     monkeypatch.setattr(trainer, "train_many", first_call_then_interrupt)
     config = SweepConfig(envs=[ENV], noises=["perlin", "white"], seeds=2, timesteps=2048)
+    sent: list[tuple] = []
     with pytest.raises(KeyboardInterrupt):
-        run_jax_sweep(config, tmp_path)
-    with ResultsStore.in_dir(tmp_path, readonly=True) as store:
-        status = {(run["noise"], run["seed"]): run["status"] for run in store.runs()}
-    assert status == {
-        ("perlin", 0): "complete",
-        ("white", 0): "complete",
-        ("perlin", 1): "running",
-        ("white", 1): "running",
-    }
+        train_programs(config, config.runs(), sent.append)
+    done = [message[1] for message in sent if message[0] == "done"]
+    assert done == [f"{ENV}:perlin:0", f"{ENV}:white:0"]
+    assert sent[-1][1].startswith(f"jax: {ENV} call 1/1: 2/4 runs done, ")
 
 
 @pytest.mark.slow
@@ -208,7 +217,7 @@ def test_calls_of_fewer_lanes_give_the_same_numbers() -> None:
         np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-4)
 
 
-def test_the_engine_trains_the_configs_std(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_engine_trains_the_configs_std(monkeypatch: pytest.MonkeyPatch) -> None:
     import perlin_rl.jax.ppo.trainer as trainer
 
     seen: dict[str, object] = {}
@@ -226,7 +235,7 @@ def test_the_engine_trains_the_configs_std(tmp_path: Path, monkeypatch: pytest.M
         seeds=1,
         algo_kwargs={"policy_kwargs": {"std": "softplus"}},
     )
-    run_jax_sweep(config, tmp_path)
+    train_programs(config, config.runs(), lambda message: None)
     # The SB3 configs' key reaches the actor; the noise's options reach make_jax_noise.
     assert seen["std"] == "softplus"
     assert seen["noise_params"] == [{"k_speed": 0.33, **published}]
@@ -258,9 +267,7 @@ def test_two_lanes_train_with_the_softplus_std_and_the_published_noises() -> Non
     assert np.asarray(runs.evaluations.timestep).tolist() == [[[0, 2048]], [[0, 2048]]]
 
 
-def test_the_engine_trains_gsde_in_a_program_of_its_own(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_the_engine_trains_gsde_in_a_program_of_its_own(monkeypatch: pytest.MonkeyPatch) -> None:
     import perlin_rl.jax.ppo.trainer as trainer
 
     calls: list[tuple[list[str], list[int], list[dict]]] = []
@@ -270,7 +277,7 @@ def test_the_engine_trains_gsde_in_a_program_of_its_own(
 
     monkeypatch.setattr(trainer, "train_many", record)
     config = SweepConfig(envs=[ENV], noises=["gsde", "perlin", "white"], seeds=2)
-    run_jax_sweep(config, tmp_path)
+    train_programs(config, config.runs(), lambda message: None)
     # The noises' program first, then gSDE's with table 1's sde_sample_freq, each seed-major.
     assert calls == [
         (["perlin", "white"], [0, 1], [{"k_speed": 0.33}, {}]),
@@ -288,7 +295,7 @@ def test_a_sweep_with_gsde_writes_both_programs_runs_to_the_store(tmp_path: Path
         eval_every=2048,
         eval_episodes=1,
     )
-    summary = run_jax_sweep(config, tmp_path)
+    summary = run_sweep(config, tmp_path, backend="jax")
     assert (summary.complete, summary.total) == (2, 2)
     _, rows = _stored(tmp_path)
     for noise in ("perlin", "gsde"):
@@ -326,3 +333,41 @@ def test_lanes_split_over_two_cpu_devices_give_the_same_numbers(tmp_path: Path) 
     )  # fmt: skip
     want = np.stack([np.asarray(x) for x in one.evaluations])
     np.testing.assert_allclose(np.load(out), want, rtol=1e-4, atol=1e-4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sender", ["ctrl-c", "timeout"])
+def test_a_signal_while_the_engine_compiles_stops_the_sweep_cleanly(
+    tmp_path: Path, sender: str
+) -> None:
+    # Issue 28 item 4: Ctrl-C reaches the whole group; `timeout` signals the driver, then it.
+    out, log = tmp_path / "out", tmp_path / "log"
+    argv = [sys.executable, "-m", "perlin_rl.cli", "sweep", "--backend", "jax", "--env", ENV]
+    argv += ["--noises", "white", "--seeds", "1", "--timesteps", "2048", "--out", str(out)]
+    argv += ["--set", "eval_every=2048", "--set", "eval_episodes=1"]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    with open(log, "w") as output:
+        driver = subprocess.Popen(
+            argv, env=env, stdout=output, stderr=subprocess.STDOUT, start_new_session=True
+        )
+    try:
+        deadline = time.monotonic() + 180
+        while "jax: compiling" not in log.read_text():
+            assert time.monotonic() < deadline and driver.poll() is None, log.read_text()
+            time.sleep(0.2)
+        time.sleep(1.0)  # into tracing and compiling
+        if sender == "ctrl-c":
+            os.killpg(driver.pid, signal.SIGINT)
+        else:
+            os.kill(driver.pid, signal.SIGTERM)
+            os.killpg(driver.pid, signal.SIGTERM)
+        driver.wait(timeout=60)
+    finally:
+        with suppress(ProcessLookupError):
+            os.killpg(driver.pid, signal.SIGKILL)
+    text = log.read_text()
+    assert driver.returncode == 130, text
+    assert "stopping: finished runs are kept, rerun to resume" in text
+    assert "Traceback" not in text and "Fatal Python error" not in text
+    with ResultsStore.in_dir(out, readonly=True) as store:
+        assert store.counts() == {"pending": 1, "running": 0, "complete": 0, "failed": 0}

@@ -27,7 +27,7 @@ from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL
 from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE
 from perlin_rl.experiments.config import SweepConfig
 from perlin_rl.experiments.config_parsing import build_sweep_config
-from perlin_rl.experiments.jax_engine import _check
+from perlin_rl.experiments.jax_engine import check_jax_sweep
 from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
 from perlin_rl.jax.ppo.trainer import train_many
 
@@ -381,7 +381,7 @@ def test_unknown_id_is_rejected() -> None:
 
 def test_the_jax_engine_accepts_the_mazes() -> None:
     config = SweepConfig(envs=list(MAZES), noises=["perlin", "white"], seeds=2)
-    _check(config.runs(), config)
+    check_jax_sweep(config)
 
 
 @pytest.mark.parametrize(
@@ -397,7 +397,7 @@ def test_the_committed_maze_configs_pass_the_engines_check(name: str) -> None:
     # Their envs are the suite's ids, "mazes/<task>", as the SB3 configs write them.
     config = build_sweep_config(Path(__file__).parents[2] / "experiments" / f"{name}.yaml")
     assert all(env.startswith("mazes/") for env in config.envs)
-    _check(config.runs(), config)
+    check_jax_sweep(config)
 
 
 def test_suite_ids_make_the_same_env() -> None:

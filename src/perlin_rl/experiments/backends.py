@@ -1,84 +1,31 @@
-"""Where the runs of a sweep execute: in-process, in local spawned processes, or as Ray tasks.
+"""The one door to the backends of a sweep: which exist, the options each takes, and building one.
 
-Every backend runs `execute(run_fn, config, out)` and hands its Outcome back to the driver.
+`local` runs each run in a spawned process, `ray` as a Ray task, `jax` every run of an env in
+one vmapped program (`jax_engine`); `perlin-rl train` runs its one run in-process.
 """
 
 from __future__ import annotations
 
-import ctypes
 import multiprocessing
 import os
 import pickle
-import signal
-import sys
-import time
-import traceback
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
-from perlin_rl.experiments.config import RunConfig
-from perlin_rl.experiments.store import EvalRecord
+from perlin_rl.experiments.config import RunConfig, SweepConfig
+from perlin_rl.experiments.execution import Backend, Outcome, RunFn, become_worker, execute
+from perlin_rl.experiments.jax_engine import JaxBackend, check_jax_sweep
+from perlin_rl.experiments.ray_backend import RayBackend, check_ray_address
 
-BACKENDS = ("local", "ray")
-RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]
-_PR_SET_PDEATHSIG = 1
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """What a run gives back to the driver.
-
-    :param run_id: the run
-    :param records: its records, None if it failed
-    :param error: the traceback or the reason it failed, None on success
-    :param wall_time: seconds the run took, None if unknown (its worker died)
-    """
-
-    run_id: str
-    records: list[EvalRecord] | None
-    error: str | None
-    wall_time: float | None
-
-
-def execute(run_fn: RunFn, config: RunConfig, out: Path | None) -> Outcome:
-    """Run one config in this process and capture its records or its error.
-
-    :param run_fn: the training function, e.g. `perlin_rl.experiments.run.run_training`
-    :param config: the run
-    :param out: the sweep's output dir (TensorBoard logs, models), or None
-    :return: the outcome
-    """
-    start = time.perf_counter()
-    try:
-        records = list(run_fn(config, out))
-    except Exception:
-        return Outcome(config.run_id, None, traceback.format_exc(), time.perf_counter() - start)
-    return Outcome(config.run_id, records, None, time.perf_counter() - start)
-
-
-class Backend(Protocol):
-    """The protocol the sweep driver uses to execute runs."""
-
-    capacity: int
-    interruptible: bool
-
-    def submit(self, config: RunConfig) -> None:
-        """Start a run."""
-
-    def active(self) -> list[str]:
-        """Return the run ids started and not yet returned."""
-
-    def wait(self, timeout: float) -> list[Outcome]:
-        """Return the outcomes of runs that ended, waiting at most `timeout` seconds."""
-
-    def cancel(self) -> list[str]:
-        """Stop every active run and return their ids."""
-
-    def close(self) -> None:
-        """Release the backend's resources."""
+OPTIONS: dict[str, tuple[str, ...]] = {
+    "local": ("workers", "retry_failed"),
+    "ray": ("workers", "ray_address", "retry_failed"),
+    # XLA's devices, not a number of workers, set how many lanes run at once.
+    "jax": ("retry_failed",),
+}
+"""The options of `run_sweep` that each backend honours; it refuses the others."""
+BACKENDS: tuple[str, ...] = tuple(OPTIONS)
 
 
 class InlineBackend:
@@ -120,18 +67,8 @@ class InlineBackend:
         """Nothing to release."""
 
 
-def _die_with_parent() -> None:
-    # A driver killed with SIGKILL cannot stop its workers; on Linux the kernel then sends
-    # them SIGTERM, so no orphan keeps training for hours.
-    if sys.platform.startswith("linux"):
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
-
-
 def _child(conn: Connection, payload: bytes, out: Path | None) -> None:
-    # The driver alone decides when to stop: a terminal's Ctrl-C also reaches this process.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent()
+    become_worker()
     # The run function and config arrive pickled so that the imports they need happen here
     # (quietly: perlin_rl.silencers drops the notices of gym and gymnasium-robotics). The
     # payload is ours: LocalBackend.submit pickled it in the parent that spawned this process,
@@ -207,60 +144,75 @@ class LocalBackend:
         return outcomes
 
     def cancel(self) -> list[str]:
-        """Terminate every running process."""
+        """Kill every running process (workers ignore SIGTERM: the driver alone stops them)."""
         ids = list(self._procs)
         for process, _ in self._procs.values():
-            process.terminate()
+            process.kill()
         for process, conn in self._procs.values():
-            process.join(timeout=10.0)
-            if process.is_alive():
-                process.kill()
-                process.join()
+            process.join()
             conn.close()
         self._procs.clear()
         return ids
 
     def close(self) -> None:
-        """Terminate what still runs."""
+        """Kill what still runs."""
         self.cancel()
 
 
-def check_backend(name: str, workers: int | None, ray_address: str | None) -> None:
-    """Check backend arguments before a sweep touches its store.
+def check_backend(
+    name: str,
+    config: SweepConfig,
+    workers: int | None = None,
+    ray_address: str | None = None,
+    retry_failed: bool = False,
+) -> None:
+    """Check a backend, the options given to it and what it can run, before a store is touched.
 
-    :param name: "local" or "ray"
-    :param workers: runs at once, None = default
-    :param ray_address: a Ray cluster address, None = local
-    :raises ValueError: naming the bad argument
+    :param name: one of BACKENDS
+    :param config: the sweep it is to run
+    :param workers: runs at once, None = not given
+    :param ray_address: a Ray cluster address, None = not given
+    :param retry_failed: whether failed runs are to rerun (False = not given)
+    :raises ValueError: naming the bad backend, the option it does not take, or a bad value
     """
     if name not in BACKENDS:
         raise ValueError(f"unknown backend {name!r}; choose one of: {', '.join(BACKENDS)}")
+    given = {"workers": workers is not None, "ray_address": ray_address is not None}
+    given["retry_failed"] = retry_failed
+    for option in (option for option, on in given.items() if on and option not in OPTIONS[name]):
+        takers = [backend for backend, options in OPTIONS.items() if option in options]
+        raise ValueError(
+            f"the {name} backend does not take --{option.replace('_', '-')}; choose a backend "
+            f"that does: {', '.join(takers)}"
+        )
     if workers is not None and workers <= 0:
         raise ValueError(f"workers must be > 0, got {workers}")
     if ray_address is not None:
-        if name != "ray":
-            raise ValueError("a Ray address needs the ray backend (--backend ray)")
-        from perlin_rl.experiments.ray_backend import check_ray_address
-
         check_ray_address(ray_address)
+    if name == "jax":
+        check_jax_sweep(config)
 
 
 def make_backend(
-    name: str, workers: int | None, run_fn: RunFn, out: Path | None, ray_address: str | None
+    name: str,
+    config: SweepConfig,
+    workers: int | None,
+    run_fn: RunFn,
+    out: Path | None,
+    ray_address: str | None,
 ) -> Backend:
-    """Build a sweep backend by name.
+    """Build a sweep backend by name (its options checked by `check_backend`).
 
-    :param name: "local" or "ray"
+    :param name: one of BACKENDS
+    :param config: the sweep (the jax backend groups its runs into programs by it)
     :param workers: runs at once (> 0); None = the CPU count (local) or the cluster's CPUs (ray)
-    :param run_fn: the training function
+    :param run_fn: the function that trains one run (local and ray; jax trains its programs)
     :param out: the output dir
     :param ray_address: the Ray cluster (ray only)
     :return: the backend
     """
-    check_backend(name, workers, ray_address)
     if name == "local":
         return LocalBackend(workers or os.cpu_count() or 1, run_fn, out)
-    # Imported here: ray_backend builds on this module's Outcome and execute.
-    from perlin_rl.experiments.ray_backend import RayBackend
-
-    return RayBackend(workers, run_fn, out, ray_address)
+    if name == "ray":
+        return RayBackend(workers, run_fn, out, ray_address)
+    return JaxBackend(config)

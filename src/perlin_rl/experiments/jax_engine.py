@@ -1,23 +1,46 @@
 """The jax engine of a sweep: an env's noises and seeds in one vmapped program, gSDE's in another.
 
-It plans into the same results store as the SB3 backends and writes the same records, so
-`perlin-rl report` reads its runs unchanged; the store's meta names the engine.
+`JaxBackend` trains in one spawned process and hands each call's runs back to the sweep driver,
+which writes them to the same store and records as the SB3 backends'; the store's meta names
+the engine, so `perlin-rl report` reads its runs unchanged.
 """
 
 from __future__ import annotations
 
+import math
+import multiprocessing
+import os
+import sys
 import time
+import traceback
 from collections.abc import Callable, Sequence
-from pathlib import Path
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 import numpy as np
 
 from perlin_rl.experiments.config import RunConfig, SweepConfig
-from perlin_rl.experiments.store import EvalRecord, ResultsStore
-from perlin_rl.experiments.sweep import SweepSummary, _exclusive, _summary, plan
+from perlin_rl.experiments.execution import Outcome, become_worker
+from perlin_rl.experiments.store import EvalRecord
 
 ENGINE = "jax"
+HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"
+Message = tuple[Any, ...]
+"""What the engine's process sends the driver: ("say", line), ("done", run_id, records,
+seconds) or ("error", traceback)."""
+ProgramsFn = Callable[[SweepConfig, Sequence[RunConfig], Callable[[Message], None]], None]
+
+
+def one_xla_device_per_core() -> None:
+    """Split XLA's CPU into one device per core, which `train_many` shards its lanes over.
+
+    Takes effect only before jax is imported (XLA reads its flags once); a device count
+    already in XLA_FLAGS is kept. GPUs are not affected.
+    """
+    flags = os.environ.get("XLA_FLAGS", "")
+    if HOST_DEVICES_FLAG not in flags:
+        cores = len(os.sched_getaffinity(0))
+        os.environ["XLA_FLAGS"] = f"{flags} {HOST_DEVICES_FLAG}={cores}".strip()
 
 
 def _value(x: float) -> float | None:
@@ -79,7 +102,22 @@ def policy_std(config: SweepConfig) -> str:
     return (config.algo_kwargs.get("policy_kwargs") or {}).get("std", "sb3")
 
 
-def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
+def check_jax_sweep(config: SweepConfig) -> None:
+    """Check that the jax engine can run a sweep: its extra, envs, env_kwargs, noises, settings.
+
+    Sets up XLA's devices first (`one_xla_device_per_core`), as this imports jax.
+
+    :param config: the sweep
+    :raises ValueError: naming what the engine cannot run, and what it can
+    """
+    one_xla_device_per_core()
+    try:
+        import perlin_rl.jax.ppo.trainer  # noqa: F401
+    except ModuleNotFoundError as error:
+        raise ValueError(
+            f"the jax engine needs perlin-rl[jax] ({error}); install it, or choose one of: "
+            "local, ray"
+        ) from None
     from perlin_rl.jax import JAX_EXPLORATIONS
     from perlin_rl.jax.envs import JAX_ENV_IDS, jax_env_kwargs, jax_gym_id
 
@@ -91,7 +129,7 @@ def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
             f"the jax engine trains the suite preset (with algo_kwargs.policy_kwargs.std); "
             f"algo_kwargs {sb3_only} are SB3 arguments; choose the local or ray backend for them"
         )
-    for run in runs:
+    for run in config.runs():
         if jax_gym_id(run.env) not in JAX_ENV_IDS:
             raise ValueError(
                 f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
@@ -110,46 +148,17 @@ def _check(runs: Sequence[RunConfig], config: SweepConfig) -> None:
             )
 
 
-def run_jax_sweep(config: SweepConfig, out: str | Path) -> SweepSummary:
-    """Run (or resume) a sweep with the jax engine: one compiled program per env (two with gSDE).
+def store_meta() -> dict[str, str]:
+    """Return what the store's meta says of the engine: its name and XLA's devices.
 
-    :param config: the sweep (its PPO settings are the suite preset's)
-    :param out: the output dir of the store
-    :return: what the store holds afterwards
-    :raises ValueError: an env, noise or setting the engine cannot run, or a store made by
-        another engine
+    :return: {"engine": "jax", "devices": e.g. "2 x cpu (cpu)"}
     """
-    try:
-        from perlin_rl.jax.ppo.trainer import train_many
-    except ModuleNotFoundError as error:
-        raise ValueError(
-            f"the jax engine needs perlin-rl[jax] ({error}); install it, or choose one of: "
-            "local, ray"
-        ) from None
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    with _exclusive(out), ResultsStore.in_dir(out) as store:
-        engine = store.get_meta("engine")
-        if engine not in (None, ENGINE) or (engine is None and store.counts()["complete"]):
-            raise ValueError(f"{str(out)!r} holds runs of another engine; use another --out")
-        _check(config.runs(), config)
-        todo = plan(store, config)
-        store.set_meta({"engine": ENGINE, "devices": _devices()})
-        total = len(store.runs())
-        for env in dict.fromkeys(run.env for run in todo):
-            of_env = [run for run in todo if run.env == env]
-            for program in _programs(of_env):
-                _train_program(train_many, store, config, program)
-        return _summary(store, total, {}, interrupted=False)
-
-
-def _devices() -> str:
-    """Name the devices the JAX half runs on, e.g. ``"2 x cpu"`` (the store's meta)."""
+    one_xla_device_per_core()
     import jax
 
     devices = jax.local_devices()
     kinds = dict.fromkeys(f"{d.platform} ({d.device_kind})" for d in devices)
-    return f"{len(devices)} x {', '.join(kinds)}"
+    return {"engine": ENGINE, "devices": f"{len(devices)} x {', '.join(kinds)}"}
 
 
 def _programs(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:
@@ -170,37 +179,75 @@ def _programs(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:
     return [group for group in groups if group]
 
 
+def train_programs(
+    config: SweepConfig, runs: Sequence[RunConfig], send: Callable[[Message], None]
+) -> None:
+    """Train runs env by env, program by program, sending each call's runs as it ends.
+
+    :param config: the sweep (its PPO settings are the suite preset's)
+    :param runs: the runs to train
+    :param send: takes the messages: a line per phase and call, and each run's records
+    """
+    from perlin_rl.jax.ppo.trainer import train_many
+
+    progress = {"done": 0, "total": len(runs)}
+    for env in dict.fromkeys(run.env for run in runs):
+        for program in _programs([run for run in runs if run.env == env]):
+            _train_program(train_many, config, program, send, progress)
+
+
 def _train_program(
     train_many: Callable[..., object],
-    store: ResultsStore,
     config: SweepConfig,
     runs: Sequence[RunConfig],
+    send: Callable[[Message], None],
+    progress: dict[str, int],
 ) -> None:
-    """Train the runs of one env and program, completing each call's runs as it ends.
+    """Train the runs of one env and program, sending each call's runs as it ends.
 
     Every noise of the runs trains on every seed of them; a (noise, seed) that is not one of
-    the runs (it was complete before) is trained and not written again.
+    the runs (it was complete before) is trained and not sent.
     """
+    from perlin_rl.jax.ppo.trainer import MAX_LANES, lane_width
+
+    env = runs[0].env
     names = list(dict.fromkeys(run.noise.name for run in runs))
     specs = {run.noise.name: run for run in runs}
     seeds = sorted({run.seed for run in runs})
     run_ids = {(run.noise.name, run.seed): run.run_id for run in runs}
-    for run in runs:
-        store.start(run.run_id)
-    last = time.perf_counter()
+    lanes = len(names) * len(seeds)
+    calls = math.ceil(lanes / lane_width(len(names), lanes, MAX_LANES))
+    send(("say", f"jax: compiling {env} ({len(names)} noises x {len(seeds)} seeds, {calls} calls)"))
+    last = started = time.perf_counter()
+    call = 0
+
+    def compiled(seconds: float) -> None:
+        nonlocal started
+        started = time.perf_counter()
+        send(("say", f"jax: compiled {env} in {seconds:.0f} s"))
 
     def keep(lanes: Sequence[tuple[int, int]], evaluations: Any) -> None:
-        nonlocal last
+        nonlocal last, started, call
         now = time.perf_counter()
         wall, last = (now - last) / len(lanes), now
+        steps = len(lanes) * float(np.max(np.asarray(evaluations.timestep)[:, -1]))
+        rate, started, call = steps / max(now - started, 1e-9), now, call + 1
         for lane, (noise, seed) in enumerate(lanes):
             run_id = run_ids.get((names[noise], seeds[seed]))
             if run_id is not None:
                 one = type(evaluations)(*(x[lane] for x in evaluations))
-                store.complete(run_id, lane_records(one, config.eval_episodes), wall)
+                send(("done", run_id, lane_records(one, config.eval_episodes), wall))
+                progress["done"] += 1
+        send(
+            (
+                "say",
+                f"jax: {env} call {call}/{calls}: {progress['done']}/{progress['total']} runs "
+                f"done, {rate:,.0f} steps/s",
+            )
+        )
 
     train_many(
-        runs[0].env,
+        env,
         [specs[name].noise.kind for name in names],
         seeds,
         config.timesteps,
@@ -214,4 +261,107 @@ def _train_program(
         std=policy_std(config),
         env_kwargs=config.env_kwargs,
         on_part=keep,
+        on_compiled=compiled,
     )
+
+
+def _serve(
+    conn: Connection, programs: ProgramsFn, config: SweepConfig, runs: list[RunConfig]
+) -> None:
+    # The engine's process: XLA set up before jax is imported here, every message to the driver.
+    become_worker()
+    one_xla_device_per_core()
+    try:
+        programs(config, runs, conn.send)
+    except Exception:
+        conn.send(("error", traceback.format_exc()))
+    finally:
+        conn.close()
+
+
+class JaxBackend:
+    """Trains every submitted run in one spawned process, returning each call's runs as it ends.
+
+    The driver's stop (Ctrl-C, SIGTERM) kills that process, compiling or training; its
+    finished calls are kept. If it raises or dies, its runs not yet returned fail.
+
+    :param config: the sweep
+    :param programs: the function that trains the runs in the process (a module-level one)
+    """
+
+    # Every run is handed over at once: the engine groups them into its programs.
+    capacity = sys.maxsize
+    interruptible = True
+
+    def __init__(self, config: SweepConfig, programs: ProgramsFn = train_programs) -> None:
+        self._config, self._programs = config, programs
+        self._runs: dict[str, RunConfig] = {}
+        self._process: Any = None
+        self._conn: Connection | None = None
+
+    def submit(self, config: RunConfig) -> None:
+        """Queue a run; the engine's process starts at the first `wait`."""
+        self._runs[config.run_id] = config
+
+    def active(self) -> list[str]:
+        """Return the runs not yet returned."""
+        return list(self._runs)
+
+    def _start(self) -> None:
+        context = multiprocessing.get_context("spawn")
+        receiver, sender = context.Pipe(duplex=False)
+        runs = list(self._runs.values())
+        self._process = context.Process(
+            target=_serve, args=(sender, self._programs, self._config, runs), name="jax-engine"
+        )
+        self._process.start()
+        sender.close()
+        self._conn = receiver
+
+    def wait(self, timeout: float) -> list[Outcome]:
+        """Return the runs of the calls that ended, and fail the rest if the process ended."""
+        if not self._runs:
+            return []
+        if self._process is None:
+            self._start()
+        assert self._conn is not None
+        outcomes: list[Outcome] = []
+        error = None
+        wait([self._conn, self._process.sentinel], timeout)
+        # Read before draining: a process that had ended has all its messages in the pipe.
+        ended = not self._process.is_alive()
+        try:
+            while self._conn.poll():
+                message = self._conn.recv()
+                if message[0] == "say":
+                    print(message[1], file=sys.stderr, flush=True)
+                elif message[0] == "done":
+                    _, run_id, records, seconds = message
+                    self._runs.pop(run_id, None)
+                    outcomes.append(Outcome(run_id, records, None, seconds))
+                else:
+                    error = message[1]
+        except (EOFError, OSError):
+            ended = True
+        if error is not None or ended:
+            self._process.join()
+            code = self._process.exitcode
+            error = error or f"the jax engine's process ended (exit code {code}) before this run"
+            outcomes += [Outcome(run_id, None, error, None) for run_id in self._runs]
+            self._runs.clear()
+        return outcomes
+
+    def cancel(self) -> list[str]:
+        """Kill the engine's process and return the runs it had not returned."""
+        ids = list(self._runs)
+        if self._process is not None:
+            self._process.kill()
+            self._process.join()
+        self._runs.clear()
+        return ids
+
+    def close(self) -> None:
+        """Kill the engine's process if it still runs; close its pipe."""
+        self.cancel()
+        if self._conn is not None:
+            self._conn.close()

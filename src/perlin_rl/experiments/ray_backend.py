@@ -12,10 +12,15 @@ from types import ModuleType
 from typing import Any
 from urllib.parse import urlsplit
 
-from perlin_rl.experiments.backends import Outcome, RunFn, execute
 from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.execution import Outcome, RunFn, execute
 
-RAY_CONNECT_TIMEOUT = 5.0
+RAY_CONNECT_TIMEOUT = 3.0
+# What a gRPC (HTTP/2) client sends first, then an empty SETTINGS frame; an HTTP/2 server
+# answers with a SETTINGS frame of its own (RFC 9113, 3.4). Ray's GCS and client server are
+# gRPC servers.
+_HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+_SETTINGS_FRAME = 4
 LOOPBACK = "127.0.0.1"
 # Ray on Linux swaps 127.0.0.1 for the host's network address (and its servers then listen on
 # every interface) unless this switch of its own, read once when ray is imported, is off.
@@ -23,11 +28,12 @@ _RAY_CLUSTER_SWITCH = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
 
 def check_ray_address(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
-    """Check that a Ray address answers, quickly, before handing it to `ray.init`.
+    """Check that a Ray server answers at an address, quickly and quietly, before `ray.init`.
 
     :param address: "auto", "host:port" (a cluster's GCS) or "ray://host:port" (Ray client)
-    :param timeout: seconds to wait for a TCP connection
-    :raises ValueError: if the address is malformed or nothing answers there
+    :param timeout: seconds to wait for a TCP connection, and then for the server's reply
+    :raises ValueError: if the address is malformed, nothing answers there, or what answers
+        does not speak gRPC (the protocol of Ray's servers)
     """
     if address == "auto":
         return
@@ -39,11 +45,34 @@ def check_ray_address(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> Non
     if not host or port is None:
         raise ValueError(f"bad Ray address {address!r}; use host:port, ray://host:port or auto")
     try:
-        with socket.create_connection((host, port), timeout=timeout):
-            pass
+        connection = socket.create_connection((host, port), timeout=timeout)
     except OSError as error:
         reason = error.strerror or type(error).__name__
         raise ValueError(f"Ray address {address!r} does not answer ({reason})") from None
+    # Asked here, quietly: ray.init retries a port that is not Ray's for about 20 s, printing
+    # a warning a second.
+    with connection:
+        try:
+            connection.sendall(_HTTP2_PREFACE)
+            header = _read_exactly(connection, 9)
+        except OSError:  # a timeout, or the listener closed on us
+            header = b""
+    if len(header) < 9 or header[3] != _SETTINGS_FRAME:
+        raise ValueError(
+            f"Ray address {address!r} answers, but not as a Ray server (no gRPC reply within "
+            f"{timeout:g} s); give the address of a Ray head (its GCS port, or ray:// and its "
+            "client port)"
+        )
+
+
+def _read_exactly(connection: socket.socket, size: int) -> bytes:
+    data = b""
+    while len(data) < size:
+        chunk = connection.recv(size - len(data))
+        if not chunk:
+            break
+        data += chunk
+    return data
 
 
 def _import_ray(local: bool) -> ModuleType:

@@ -1,6 +1,6 @@
-"""The sweep driver: plan a grid of runs into the store, resume it, run it on a backend.
+"""A sweep: plan a grid of runs into the store, resume it, run it on a backend (`run_sweep`).
 
-The driver alone writes the store; Ctrl-C or SIGTERM stops it with every finished run kept.
+`run_sweep` is the one door to the backends; `driver` runs the planned runs on one of them.
 """
 
 from __future__ import annotations
@@ -8,36 +8,22 @@ from __future__ import annotations
 import fcntl
 import json
 import signal
-import sqlite3
 import sys
 import threading
-from collections import deque
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, nullcontext, suppress
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import partial
 from importlib import metadata
 from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
-
-from perlin_rl.experiments.backends import (
-    Backend,
-    InlineBackend,
-    RunFn,
-    check_backend,
-    make_backend,
-)
+from perlin_rl.experiments.backends import InlineBackend, check_backend, make_backend
 from perlin_rl.experiments.config import RunConfig, RunSettings, SweepConfig, config_hash
+from perlin_rl.experiments.driver import SweepSummary, drive, summarize
+from perlin_rl.experiments.execution import RunFn
+from perlin_rl.experiments.jax_engine import ENGINE as JAX_ENGINE
+from perlin_rl.experiments.jax_engine import store_meta as jax_store_meta
 from perlin_rl.experiments.run import run_training
 from perlin_rl.experiments.store import ResultsStore, utc_now
 
@@ -58,28 +44,7 @@ VERSIONED = (
     "rliable",
     "ray",
 )
-_POLL_SECONDS = 0.5
 _TRAIN_WITH_BAR = partial(run_training, progress_bar=True)
-
-
-@dataclass
-class SweepSummary:
-    """What a sweep invocation left in the store.
-
-    :param total: runs of the sweep
-    :param complete: runs complete (this and earlier invocations)
-    :param failed: runs failed
-    :param pending: runs still to do (interrupted or never started)
-    :param interrupted: whether a signal stopped the sweep
-    :param failures: the last line of each failed run's error, by run id
-    """
-
-    total: int
-    complete: int
-    failed: int
-    pending: int
-    interrupted: bool = False
-    failures: dict[str, str] = field(default_factory=dict)
 
 
 def package_versions() -> dict[str, str]:
@@ -210,109 +175,6 @@ def _short(value: Any, width: int = 90) -> str:
     return text if len(text) <= width else text[: width - 3] + "..."
 
 
-class _StopOnSignal:
-    # The first SIGINT/SIGTERM asks the driver to stop; a second one aborts at once.
-    def __init__(self) -> None:
-        self.requested = False
-        self._previous: dict[int, object] = {}
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-
-    def __enter__(self) -> _StopOnSignal:
-        if threading.current_thread() is threading.main_thread():
-            for signum in (signal.SIGINT, signal.SIGTERM):
-                self._previous[signum] = signal.signal(signum, self._handle)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        for signum, handler in self._previous.items():
-            signal.signal(signum, handler)
-
-
-def _progress() -> Progress:
-    return Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("running {task.fields[running]}  failed {task.fields[failed]}"),
-        TimeElapsedColumn(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
-    )
-
-
-def _summary(
-    store: ResultsStore, total: int, failures: dict[str, str], interrupted: bool
-) -> SweepSummary:
-    counts = store.counts()
-    return SweepSummary(
-        total=total,
-        complete=counts["complete"],
-        failed=counts["failed"],
-        pending=counts["pending"] + counts["running"],
-        interrupted=interrupted,
-        failures=failures,
-    )
-
-
-def _drive(
-    store: ResultsStore, todo: Sequence[RunConfig], backend: Backend, total: int
-) -> SweepSummary:
-    queue = deque(todo)
-    failures: dict[str, str] = {}
-    # SB3's own progress bar is the display of an in-process run; rich allows one at a time.
-    progress = _progress() if backend.interruptible else None
-    stop = _StopOnSignal() if backend.interruptible else None
-    with progress or nullcontext(), stop or nullcontext():
-        task = None
-        if progress is not None:
-            done = store.counts()["complete"]
-            task = progress.add_task("runs", total=total, completed=done, running=0, failed=0)
-        try:
-            while queue or backend.active():
-                if stop is not None and stop.requested:
-                    _say(progress, "stopping: finished runs are kept, rerun to resume")
-                    break
-                while queue and len(backend.active()) < backend.capacity:
-                    run = queue.popleft()
-                    store.start(run.run_id)
-                    backend.submit(run)
-                for outcome in backend.wait(_POLL_SECONDS):
-                    if outcome.records is None and stop is not None and stop.requested:
-                        # Ctrl-C reaches the whole process group: a worker or Ray node that it
-                        # killed did not fail; its run stays to do.
-                        continue
-                    if outcome.records is not None:
-                        store.complete(outcome.run_id, outcome.records, outcome.wall_time or 0.0)
-                        if progress is not None:
-                            progress.advance(task)
-                    else:
-                        error = outcome.error or "unknown error"
-                        store.fail(outcome.run_id, error, outcome.wall_time)
-                        failures[outcome.run_id] = error.strip().splitlines()[-1]
-                        _say(progress, f"failed {outcome.run_id}: {failures[outcome.run_id]}")
-                if progress is not None:
-                    progress.update(task, running=len(backend.active()), failed=len(failures))
-        finally:
-            interrupted = backend.cancel()
-            backend.close()
-            with suppress(sqlite3.Error):
-                # If the store cannot be written (a full disk), these runs stay "running",
-                # which a resumed sweep reruns just the same.
-                store.reset(interrupted)
-    return _summary(store, total, failures, bool(stop is not None and stop.requested))
-
-
-def _say(progress: Progress | None, message: str) -> None:
-    if progress is not None:
-        progress.console.print(message, markup=False)
-    else:
-        print(message, file=sys.stderr)
-
-
 def run_sweep(
     config: SweepConfig,
     out: str | Path,
@@ -326,30 +188,44 @@ def run_sweep(
 
     :param config: the sweep
     :param out: the output dir: its store, TensorBoard logs under tb/, models under models/
-    :param backend: "local" (spawned processes) or "ray"
-    :param workers: runs at once (> 0); None = the CPU count, or the Ray cluster's CPUs
-    :param ray_address: an existing Ray cluster (ray backend); None = a local Ray
+    :param backend: one of `backends.BACKENDS`: "local" (spawned processes), "ray" (Ray
+        tasks) or "jax" (the jax engine: each env's runs vmapped in one program)
+    :param workers: runs at once (> 0; local and ray); None = the CPU count, or the Ray
+        cluster's CPUs
+    :param ray_address: an existing Ray cluster (ray only); None = a local Ray
     :param retry_failed: rerun the runs that failed before
-    :param run_fn: the function that trains one run (a module-level function)
+    :param run_fn: the function that trains one run (a module-level function; local and ray)
     :return: what the store holds afterwards
-    :raises ValueError: on bad arguments, or a store made by another sweep config
+    :raises ValueError: on bad arguments (an option the backend does not take), a sweep the
+        backend cannot run, or a store made by another sweep config or engine
     """
-    check_backend(backend, workers, ray_address)
+    # Every check that needs no store runs before the output dir is created.
+    check_backend(backend, config, workers, ray_address, retry_failed)
     out = output_dir(out)
     with _exclusive(out), ResultsStore.in_dir(out) as store:
-        engine = store.get_meta("engine")
-        if engine is not None:
-            raise ValueError(
-                f"{str(out)!r} holds runs of the {engine} engine; resume it with --backend "
-                f"{engine}, or choose another --out"
-            )
+        _check_engine(store, out, backend)
         todo = plan(store, config, retry_failed)
+        if backend == JAX_ENGINE:
+            store.set_meta(jax_store_meta())
         total = len(store.runs())
         print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
         if not todo:
-            return _summary(store, total, {}, interrupted=False)
-        runner = make_backend(backend, workers, run_fn, out, ray_address)
-        return _drive(store, todo, runner, total)
+            return summarize(store, total, {}, interrupted=False)
+        runner = make_backend(backend, config, workers, run_fn, out, ray_address)
+        return drive(store, todo, runner, total)
+
+
+def _check_engine(store: ResultsStore, out: Path, backend: str) -> None:
+    # One store, one engine: the jax engine's numbers differ from SB3's (float32, its own RNG).
+    engine = store.get_meta("engine")
+    if backend == JAX_ENGINE:
+        if engine not in (None, JAX_ENGINE) or (engine is None and store.counts()["complete"]):
+            raise ValueError(f"{str(out)!r} holds runs of another engine; use another --out")
+    elif engine is not None:
+        raise ValueError(
+            f"{str(out)!r} holds runs of the {engine} engine; resume it with --backend "
+            f"{engine}, or choose another --out"
+        )
 
 
 def train(
@@ -373,7 +249,7 @@ def train(
     out = output_dir(out)
     with _exclusive(out), ResultsStore.in_dir(out) as store, _interrupt_on_sigterm():
         todo = plan(store, sweep, retry_failed=True)
-        return _drive(store, todo, InlineBackend(run_fn, out), len(store.runs()))
+        return drive(store, todo, InlineBackend(run_fn, out), len(store.runs()))
 
 
 @contextmanager

@@ -225,6 +225,7 @@ def train_many(
     eval_every: int = 10_000,
     max_lanes: int = MAX_LANES,
     on_part: LanePart | None = None,
+    on_compiled: Callable[[float], None] | None = None,
     **kwargs: Any,
 ) -> ManyRuns:
     """Train one agent per (noise, seed): the lanes vmapped in one jitted program.
@@ -247,6 +248,7 @@ def train_many(
     :param max_lanes: lanes per call of the compiled program; more lanes run as several calls
         of the same program (the last one padded)
     :param on_part: called after each call with its lanes and their evaluations
+    :param on_compiled: called with the seconds of tracing and compiling, once they end
     :param kwargs: further arguments of `build_algorithm`
     :return: the evaluations of every lane, and the compile and run times
     """
@@ -275,6 +277,8 @@ def train_many(
     )
     compiled = program.lower(padded(keys[:width]), padded(index[:width])).compile()
     compiled_at, cpu = time.perf_counter(), time.process_time()
+    if on_compiled is not None:
+        on_compiled(compiled_at - start)
     parts = []
     for c in range(calls):
         part = slice(c * width, (c + 1) * width)
