@@ -94,7 +94,7 @@ def serve(read_fd: int, write_fd: int, factory: str) -> None:
     """Answer calls of `factory()` read from `read_fd` until the caller closes it.
 
     Signals to the process group (Ctrl-C, `timeout`) are the caller's to handle: the worker
-    ignores them and ends when the caller closes its pipe, or exits.
+    ignores them and ends when the caller closes its pipe, or exits, also during a call.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
@@ -107,6 +107,8 @@ def serve(read_fd: int, write_fd: int, factory: str) -> None:
             return
         try:
             send.send(fn(*arrays))
+        except BrokenPipeError:
+            return  # the caller ended during the call (its sweep was stopped): no one to answer
         except Exception as error:  # handed to the caller, which raises it
             send.send(error)
 
