@@ -1,4 +1,4 @@
-"""`perlin-rl train` with a run that only sleeps, for the signal tests: _train_driver.py ARGS."""
+"""`perlin-rl train` or `sweep` with runs that only sleep, for the signal tests."""
 
 import sys
 from functools import partial
@@ -9,6 +9,8 @@ from perlin_rl import cli
 from perlin_rl.experiments import sweep
 
 if __name__ == "__main__":
-    # The CLI looks `train` up when it runs, so this swaps the training for a sleep.
+    # The CLI looks `train` and `run_sweep` up when it runs, so this swaps the training for a
+    # sleep.
     sweep.train = partial(sweep.train, run_fn=slow_run)
+    sweep.run_sweep = partial(sweep.run_sweep, run_fn=slow_run)
     sys.exit(cli.main(sys.argv[1:]))
