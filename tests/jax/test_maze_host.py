@@ -66,7 +66,9 @@ def test_whole_episodes_equal_the_gymnasium_env_bit_for_bit(env_id: str, x64: An
 
 def test_the_reset_law_is_mujoco_mazes() -> None:
     env, params = make_jax_env("MujocoMaze/PointPush-v1")
-    obs, state = jax.vmap(env.reset, in_axes=(0, None))(jax.random.split(jax.random.key(2), 3000), params)
+    obs, state = jax.vmap(env.reset, in_axes=(0, None))(
+        jax.random.split(jax.random.key(2), 3000), params
+    )
     qpos, qvel = np.asarray(state.qpos, np.float64), np.asarray(state.qvel, np.float64)
     # The Point's three entries noised (uniform +-0.1, normal sd 0.1: means within 4.5 standard
     # errors), the block's at rest.

@@ -122,9 +122,7 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
         )
         return obs, state, reward, terminated, {"is_success": success}
 
-    def reset_env(
-        self, key: jax.Array, params: MazeHostParams
-    ) -> tuple[jax.Array, MazeHostState]:
+    def reset_env(self, key: jax.Array, params: MazeHostParams) -> tuple[jax.Array, MazeHostState]:
         """MujocoMaze's reset: the Point's qpos + U(-0.1, 0.1), qvel 0.1 N(0, 1), the rest at rest.
 
         :param key: the PRNG key of this reset
@@ -136,7 +134,9 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
         qpos = init_qpos.at[:n].add(
             jax.random.uniform(k_pos, (n,), minval=-RESET_NOISE, maxval=RESET_NOISE)
         )
-        qvel = jnp.zeros(self.init_qvel.shape).at[:n].set(jax.random.normal(k_vel, (n,)) * RESET_NOISE)
+        qvel = (
+            jnp.zeros(self.init_qvel.shape).at[:n].set(jax.random.normal(k_vel, (n,)) * RESET_NOISE)
+        )
         state = MazeHostState(
             qpos=qpos, qvel=qvel, warm=jnp.zeros_like(qvel), settle=jnp.asarray(True), time=0
         )
