@@ -32,7 +32,7 @@ TINY = [
     [
         (["train", "--env", "Nope-v0", "--noise", "perlin"], "unknown env 'Nope-v0'"),
         (["train", "--env", MC, "--noise", "perlinn"], "unknown noise 'perlinn'; choose one of"),
-        (["train", "--env", MC, "--noise", "white", "--seed", "-1"], "config key 'seed'"),
+        (["train", "--env", MC, "--noise", "white", "--seed", "-1"], "seed -1 is out of range"),
         (["train", "--env", MC, "--noise", "white", "--timesteps", "0"], "key 'timesteps'"),
         (["train", "--env", MC, "--noise", "white", "--set", "eval_evry=1"], "'eval_evry'"),
         (["sweep", "--suite", "dmcc", "--noises", "white", "--seeds", "1"], "unknown suite 'dmcc'"),
@@ -42,7 +42,7 @@ TINY = [
         ),
         (
             ["sweep", "--env", MC, "--noises", "white", "--seeds", "0"],
-            "number of seeds must be > 0",
+            "number of seeds must be in 1..100000, got 0",
         ),
         (
             ["sweep", "--env", MC, "--noises", "white", "--seeds", "1", "--timesteps", "-5"],
@@ -306,7 +306,8 @@ def test_an_out_below_a_file_exits_2(tmp_path, capsys, command):
     out = tmp_path / "file" / "out"
     assert main([*WRITERS[command], "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and f"cannot create output dir {str(out)!r}: Not a directory" in err
+    assert err.count("\n") == 1 and f"output dir {str(out)!r} lies under the file" in err
+    assert not out.exists()
 
 
 def test_train_into_a_sweeps_dir_says_what_is_there(tmp_path, capsys):

@@ -106,9 +106,11 @@ def _finish(summary: SweepSummary, out: str) -> int:
 def _run_train(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config import RunConfig
     from perlin_rl.experiments.config_parsing import apply_assignments, validate
+    from perlin_rl.experiments.output_dir import check_output_dir
     from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import train
 
+    check_output_dir(args.out)
     flags = {"env": args.env, "noise": {"kind": args.noise}, "seed": args.seed}
     if args.timesteps is not None:
         flags["timesteps"] = args.timesteps
@@ -184,9 +186,11 @@ def _run_sweep(args: argparse.Namespace) -> int:
     if args.backend == "jax":
         _one_xla_device_per_core()
     from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.output_dir import check_output_dir
     from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep
 
+    check_output_dir(args.out)
     noises = None if args.noises is None else [n.strip() for n in args.noises.split(",")]
     values = {
         "suites": args.suite,
@@ -348,7 +352,7 @@ def _way_forward(error: DamagedStoreError, args: argparse.Namespace) -> str:
     if error.salvageable:
         steps.append(f"salvage its rows with `sqlite3 {error.path} .recover`")
     elif not writes:
-        steps.append("it holds no results to report")
+        steps.append("it holds no results perlin-rl can report")
     return f"{' or '.join(steps)} (docs/harness.md, Troubleshooting)"
 
 

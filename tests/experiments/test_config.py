@@ -4,7 +4,12 @@ from pathlib import Path
 import pytest
 
 from perlin_rl.experiments.config import RunConfig, SweepConfig, config_hash
-from perlin_rl.experiments.config_parsing import apply_assignments, build_sweep_config, validate
+from perlin_rl.experiments.config_parsing import (
+    apply_assignments,
+    build_sweep_config,
+    load_yaml,
+    validate,
+)
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
 
@@ -124,8 +129,17 @@ def test_env_kwargs_reach_every_run_and_stay_out_of_the_json_while_empty():
         ({"algo_kwargs": {"gamma": 1.5}}, "algo_kwargs.gamma must be a number in [0, 1]"),
         ({"algo_kwargs": {"n_steps": 1}, "n_envs": 1}, "n_steps * n_envs must be > 1"),
         ({"timesteps": 1.5e3 + 0.5}, "bad value 1500.5 for config key 'timesteps'"),
-        ({"seeds": 0}, "the number of seeds must be > 0, got 0"),
-        ({"seeds": [1, -1]}, "seeds must be distinct and >= 0"),
+        ({"seeds": 0}, "the number of seeds must be in 1..100000, got 0"),
+        (
+            {"timesteps": 1e30},
+            "timesteps: 1,000,000,000,000,000,019,884,624,838,656 steps is beyond",
+        ),
+        ({"eval_every": 10**13}, "give at most 1,000,000,000,000 (10^12"),
+        ({"seeds": [1, -1]}, "seed -1 is out of range; seeds must be in 0..4294967295"),
+        ({"seeds": [1, 1]}, "seeds must be distinct"),
+        ({"seeds": [2**32]}, "seed 4294967296 is out of range"),
+        ({"seeds": [99999999999999999999]}, "seed 99999999999999999999 is out of range"),
+        ({"seeds": 10**20}, "the number of seeds must be in 1..100000"),
         ({"timesteps": 0}, "bad value 0 for config key 'timesteps'"),
         ({"n_envs": -1}, "bad value -1 for config key 'n_envs'"),
         ({"algo_kwargs": {"n_step": 5}}, "unknown PPO argument 'n_step'; choose one of:"),
@@ -209,3 +223,67 @@ def test_the_noisy_policys_std_is_a_policy_argument_but_not_for_gsde():
 def test_every_committed_experiment_config_validates():
     for path in sorted(Path(__file__).parents[2].glob("experiments/*.yaml")):
         assert build_sweep_config(path).runs(), path
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("seeds: 1\nseeds: 2\n", "duplicate key 'seeds' on line 2 (first on line 1)"),
+        ("noises: [white]\nalgo_kwargs:\n  n_steps: 8\n  n_steps: 16\n", "'n_steps' on line 4"),
+        ("algo_kwargs: {gamma: 0.9, gamma: 0.99}\n", "duplicate key 'gamma' on line 1"),
+    ],
+)
+def test_a_yaml_config_with_a_duplicate_key_is_refused(tmp_path, text, message):
+    path = tmp_path / "sweep.yaml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=re.escape(message)) as caught:
+        load_yaml(path)
+    assert str(path) in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_set_value_with_a_duplicate_key_is_refused():
+    with pytest.raises(ValueError, match=re.escape("duplicate key 'pi' on line 1")):
+        apply_assignments({}, ["algo_kwargs.policy_kwargs.net_arch={pi: [8], pi: [16]}"])
+
+
+@pytest.mark.parametrize(
+    ("policy_kwargs", "message"),
+    [
+        (
+            {"activation_fn": "os.system"},
+            "unknown policy_kwargs.activation_fn 'os.system'; choose one of: tanh, relu, elu",
+        ),
+        ({"activation_fn": "Tanh"}, "unknown policy_kwargs.activation_fn 'Tanh'"),
+        ({"optimizer_class": "lbfgs"}, "unknown policy_kwargs.optimizer_class 'lbfgs'"),
+        ({"features_extractor_class": "x"}, "choose one of: flatten, nature_cnn, combined"),
+        ({"net_arch": [64, "a"]}, "policy_kwargs.net_arch must be a list of layer sizes > 0"),
+        ({"net_arch": {"pi": [8], "q": [8]}}, "policy_kwargs.net_arch must be"),
+        ({"ortho_init": "yes"}, "policy_kwargs.ortho_init must be true or false, got 'yes'"),
+        ({"log_std_init": "0"}, "policy_kwargs.log_std_init must be a number"),
+        ({"optimizer_kwargs": [1]}, "policy_kwargs.optimizer_kwargs must be a mapping"),
+    ],
+)
+def test_policy_kwargs_are_checked_against_what_sb3_takes(policy_kwargs, message):
+    raw = {**GRID, "algo_kwargs": {"policy_kwargs": policy_kwargs}}
+    with pytest.raises(ValueError, match=re.escape(message)) as caught:
+        validate(SweepConfig, raw)
+    assert "\n" not in str(caught.value)
+
+
+def test_class_names_of_policy_kwargs_become_the_classes():
+    import torch as th
+
+    policy = {"activation_fn": "relu", "optimizer_class": "adamw", "net_arch": {"pi": [8]}}
+    config = validate(SweepConfig, {**GRID, "algo_kwargs": {"policy_kwargs": policy}})
+    resolved = config.runs()[0].resolved_algo_kwargs()["policy_kwargs"]
+    assert resolved["activation_fn"] is th.nn.ReLU
+    assert resolved["optimizer_class"] is th.optim.AdamW
+    # The config keeps the names, so its JSON (and the sweep hash) is plain text.
+    assert config.model_dump(mode="json")["algo_kwargs"]["policy_kwargs"]["activation_fn"] == "relu"
+    # The preset's own class and its name resolve to the same run.
+    same = validate(
+        SweepConfig, {**GRID, "algo_kwargs": {"policy_kwargs": {"activation_fn": "tanh"}}}
+    )
+    assert (
+        same.runs()[0].resolved()["ppo"] == validate(SweepConfig, GRID).runs()[0].resolved()["ppo"]
+    )

@@ -25,13 +25,37 @@ from pydantic import (
 )
 
 from perlin_rl.experiments.ppo_arguments import (
+    check_policy_values,
     check_ppo_ranges,
     policy_arguments,
+    policy_classes,
     ppo_arguments,
 )
 from perlin_rl.noise.choices import choice_error
 
 _NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.+-]+$")
+# The seeds every engine takes as distinct: numpy's, SB3's and gymnasium's range; JAX's key
+# keeps the low 32 bits only without x64, so a larger seed would repeat a smaller one's run.
+MAX_SEED = 2**32 - 1
+MAX_SEED_COUNT = 100_000
+# 10^12 steps take over three months at 10^5 steps/s (the jax engine's rate on a big GPU): no
+# run reaches more, and a budget beyond it is a typo (1e30), not a plan.
+MAX_TIMESTEPS = 10**12
+
+
+def check_run_seed(seed: int) -> int:
+    """Check that a run's seed is one every engine accepts as distinct: 0..2**32 - 1.
+
+    :param seed: the seed
+    :return: it
+    :raises ValueError: naming the seed and the range
+    """
+    if not 0 <= seed <= MAX_SEED:
+        raise ValueError(
+            f"seed {seed} is out of range; seeds must be in 0..{MAX_SEED} (2**32 - 1, what "
+            "numpy, SB3, gymnasium and JAX's keys all take)"
+        )
+    return seed
 
 
 def check_env(env_id: str) -> None:
@@ -170,6 +194,16 @@ class RunSettings(BaseModel):
             return int(value)
         return value
 
+    @field_validator("timesteps", "eval_every")
+    @classmethod
+    def _reachable(cls, value: int) -> int:
+        if value > MAX_TIMESTEPS:
+            raise ValueError(
+                f"{value:,} steps is beyond what a run can reach; give at most {MAX_TIMESTEPS:,} "
+                "(10^12, over three months at 10^5 steps/s)"
+            )
+        return value
+
     @model_validator(mode="after")
     def _check_ppo_ranges(self) -> RunSettings:
         check_ppo_ranges(self.algo_kwargs, self.n_envs)
@@ -187,6 +221,7 @@ class RunSettings(BaseModel):
         for key in policy_kwargs:
             if key not in policy_arguments():
                 raise choice_error("policy argument", key, policy_arguments())
+        check_policy_values(policy_kwargs)
         return algo_kwargs
 
     @field_validator("samples")
@@ -204,12 +239,17 @@ class RunConfig(RunSettings):
 
     :param env: a gymnasium env id known to `perlin_rl.envs`
     :param noise: the noise arm
-    :param seed: the seed of the model, the noise and the envs (>= 0)
+    :param seed: the seed of the model, the noise and the envs (0..2**32 - 1)
     """
 
     env: str
     noise: NoiseSpec
-    seed: int = Field(ge=0)
+    seed: int
+
+    @field_validator("seed")
+    @classmethod
+    def _check_seed(cls, seed: int) -> int:
+        return check_run_seed(seed)
 
     @field_validator("env")
     @classmethod
@@ -246,12 +286,16 @@ class RunConfig(RunSettings):
     def resolved_algo_kwargs(self) -> dict[str, Any]:
         """Return the PPO arguments of the run: the suite preset under `algo_kwargs`.
 
-        :return: a new dict; `policy_kwargs` of the preset and the config are merged key-wise
+        :return: a new dict; `policy_kwargs` of the preset and the config are merged key-wise,
+            class names ("relu") replaced by the classes
         """
         from perlin_rl.envs import preset
 
         base = preset(self.suite, noise=self.noise.kind, n_envs=self.n_envs, samples=self.samples)
-        return merge(base, self.algo_kwargs)
+        merged = merge(base, self.algo_kwargs)
+        if "policy_kwargs" in merged:
+            merged["policy_kwargs"] = policy_classes(merged["policy_kwargs"])
+        return merged
 
     def resolved_noise_kwargs(self) -> dict[str, Any]:
         """Return the noise parameters of the run: the suite table's under the arm's own.
@@ -282,7 +326,7 @@ class SweepConfig(RunSettings):
     :param suites: names of `perlin_rl.envs.SUITES` whose envs are run
     :param envs: more env ids (after the suites' envs; duplicates are dropped)
     :param noises: the noise arms, kinds as strings or NoiseSpec mappings
-    :param seeds: a count N (seeds 0..N-1) or an explicit list of seeds >= 0
+    :param seeds: a count N (seeds 0..N-1) or an explicit list of distinct seeds in 0..2**32 - 1
     """
 
     suites: list[str] = Field(default_factory=list)
@@ -294,16 +338,21 @@ class SweepConfig(RunSettings):
     @classmethod
     def _seed_count(cls, seeds: Any) -> Any:
         if isinstance(seeds, int) and not isinstance(seeds, bool):
-            if seeds <= 0:
-                raise ValueError(f"the number of seeds must be > 0, got {seeds}")
+            if not 0 < seeds <= MAX_SEED_COUNT:
+                raise ValueError(
+                    f"the number of seeds must be in 1..{MAX_SEED_COUNT}, got {seeds} (every "
+                    "run of a sweep is planned in its store up front)"
+                )
             return list(range(seeds))
         return seeds
 
     @field_validator("seeds")
     @classmethod
     def _check_seeds(cls, seeds: list[int]) -> list[int]:
-        if any(seed < 0 for seed in seeds) or len(set(seeds)) != len(seeds):
-            raise ValueError(f"seeds must be distinct and >= 0, got {seeds}")
+        if len(set(seeds)) != len(seeds):
+            raise ValueError(f"seeds must be distinct, got {seeds}")
+        for seed in seeds:
+            check_run_seed(seed)
         return seeds
 
     @field_validator("suites")

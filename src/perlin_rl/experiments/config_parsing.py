@@ -19,6 +19,30 @@ from perlin_rl.experiments.ppo_arguments import ppo_arguments
 ModelT = TypeVar("ModelT", bound=RunSettings)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    # PyYAML keeps the last of two equal keys; in a config that hides one of two values.
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        first: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            try:
+                if key in first:
+                    raise yaml.constructor.ConstructorError(
+                        problem=f"duplicate key {key!r} on line {line} (first on line "
+                        f"{first[key]})",
+                        problem_mark=key_node.start_mark,
+                    )
+                first[key] = line
+            except TypeError:
+                continue  # an unhashable key, which the base class refuses in its own words
+        return super().construct_mapping(node, deep)
+
+
+def _load(text: str) -> Any:
+    return yaml.load(text, Loader=_UniqueKeyLoader)
+
+
 def apply_assignments(raw: Mapping[str, Any], assignments: Sequence[str]) -> dict[str, Any]:
     """Apply `--set key=value` overrides to a raw config, in order.
 
@@ -38,9 +62,10 @@ def apply_assignments(raw: Mapping[str, Any], assignments: Sequence[str]) -> dic
         if not sep or not key:
             raise ValueError(f"--set expects key=value, got {assignment!r}")
         try:
-            value = yaml.safe_load(text) if text.strip() else ""
-        except yaml.YAMLError:
-            raise ValueError(f"--set {key}: cannot parse value {text!r}") from None
+            value = _load(text) if text.strip() else ""
+        except yaml.YAMLError as error:
+            first_line = str(error).splitlines()[0]
+            raise ValueError(f"--set {key}: cannot parse value {text!r} ({first_line})") from None
         *parents, leaf = key.split(".")
         node: Any = result
         for depth, part in enumerate(parents):
@@ -86,7 +111,7 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     """
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text()) or {}
+        document = _load(path.read_text()) or {}
     except OSError as error:
         raise ValueError(f"cannot read config {str(path)!r}: {error.strerror}") from None
     except yaml.YAMLError as error:

@@ -13,11 +13,29 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from perlin_rl.experiments.store_schema import (
+    SCHEMA_KEY,
+    SCHEMA_VERSION,
+    STATUSES,
+    DamagedStoreError,
+    NewerStoreError,
+    check_schema,
+)
+
+__all__ = [
+    "SCHEMA_KEY",
+    "SCHEMA_VERSION",
+    "STATUSES",
+    "DamagedStoreError",
+    "EvalRecord",
+    "NewerStoreError",
+    "ResultsStore",
+]
+
 STORE_NAME = "results.sqlite"
-STATUSES = ("pending", "running", "complete", "failed")
+
 RECORD_KINDS = ("eval", "train")
 TABLES = ("meta", "runs", "evaluations")
-
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (
     key TEXT PRIMARY KEY,
@@ -86,20 +104,6 @@ class EvalRecord:
 _RECORD_COLUMNS = tuple(field.name for field in fields(EvalRecord))
 
 
-class DamagedStoreError(ValueError):
-    """A results store that SQLite cannot read, or that lacks the store's tables.
-
-    :param path: the database file
-    :param problem: what is wrong with it
-    :param salvageable: whether it is an SQLite database with damaged pages, from which
-        `sqlite3 PATH .recover` can read what is left (not an empty or a foreign file)
-    """
-
-    def __init__(self, path: Path, problem: str, salvageable: bool = False) -> None:
-        super().__init__(f"the results store {str(path)!r} is damaged: {problem}")
-        self.path, self.problem, self.salvageable = path, problem, salvageable
-
-
 def utc_now() -> str:
     """Return the current UTC time as an ISO 8601 string with seconds."""
     return datetime.now(UTC).isoformat(timespec="seconds")
@@ -134,16 +138,21 @@ class ResultsStore:
         try:
             if readonly:
                 self._db.execute("PRAGMA query_only = ON")
-            self._check_integrity(readonly)
+            tables = self._check_integrity(readonly)
+            if tables:
+                check_schema(self._db, self.path)
             if not readonly:
                 self._db.execute("PRAGMA journal_mode=WAL")
                 self._db.execute("PRAGMA foreign_keys=ON")
                 self._db.executescript(_SCHEMA)
+                if not tables:
+                    # An older store gets the key when a sweep plans into it (`plan`).
+                    self.set_meta({SCHEMA_KEY: str(SCHEMA_VERSION)})
         except BaseException:
             self._db.close()
             raise
 
-    def _check_integrity(self, readonly: bool) -> None:
+    def _check_integrity(self, readonly: bool) -> set[str]:
         # At opening, so that a damaged file is named as such instead of failing a later query
         # (or a sweep's first write) with a bare SQLite error.
         try:
@@ -170,6 +179,7 @@ class ResultsStore:
                 raise DamagedStoreError(self.path, "the file is empty (0 bytes)")
             absent = ", ".join(missing)
             raise DamagedStoreError(self.path, f"no table {absent}: not a results store")
+        return tables
 
     @classmethod
     def in_dir(cls, out_dir: str | Path, readonly: bool = False) -> ResultsStore:

@@ -38,8 +38,9 @@ from perlin_rl.experiments.backends import (
     make_backend,
 )
 from perlin_rl.experiments.config import RunConfig, RunSettings, SweepConfig, config_hash
+from perlin_rl.experiments.output_dir import left_as_found, output_dir
 from perlin_rl.experiments.run import run_training
-from perlin_rl.experiments.store import ResultsStore, utc_now
+from perlin_rl.experiments.store import SCHEMA_KEY, SCHEMA_VERSION, ResultsStore, utc_now
 
 # Distributions whose versions a report names (what produced the numbers).
 VERSIONED = (
@@ -107,55 +108,18 @@ def _exclusive(out: Path) -> Iterator[None]:
         yield
 
 
-def output_dir(out: str | Path) -> Path:
-    """Create an output dir (and its parents) if needed.
+def planned_rows(config: SweepConfig) -> list[dict[str, Any]]:
+    """Resolve every run of a sweep into its row of the store, without touching any store.
 
-    :param out: the directory: new, or the output dir of an earlier sweep or run
-    :return: it as a Path
-    :raises ValueError: if it names a file, or cannot be created
-    """
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(
-            f"output dir {str(out)!r} is a file; give a directory (a new one, or the output "
-            "dir of an earlier sweep)"
-        )
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise ValueError(f"cannot create output dir {str(out)!r}: {error.strerror}") from None
-    return out
+    Resolving applies the suite presets, which refuse settings a preset cannot take (an
+    n_envs that does not divide its samples), so a sweep calls it before creating its store.
 
-
-def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -> list[RunConfig]:
-    """Put the sweep's runs in the store and return those still to do.
-
-    A store holds one sweep config: another config is refused. Complete runs are skipped,
-    pending and running (interrupted) ones are returned, failed ones only with retry_failed.
-
-    :param store: the store of the output dir
     :param config: the sweep
-    :param retry_failed: also return the failed runs
-    :return: the runs to execute, in sweep order
-    :raises ValueError: if the store was made by another sweep config
+    :return: one mapping per run, in sweep order, as `ResultsStore.add_runs` takes them
+    :raises ValueError: naming a setting the presets refuse
     """
-    document = config.model_dump(mode="json")
-    digest = config_hash(document)
-    stored = store.get_meta("sweep_hash")
-    if stored is not None and stored != digest:
-        differs = _differences(json.loads(store.get_meta("sweep_json") or "{}"), document)
-        raise ValueError(
-            f"{str(store.path)!r} holds results of another config ({differs}); use another "
-            "--out, or the config that made it"
-        )
-    meta = {"sweep_hash": digest, "sweep_json": json.dumps(document, sort_keys=True)}
-    if stored is None:
-        meta["created"] = utc_now()
-    meta["versions"] = json.dumps(package_versions())
-    store.set_meta(meta)
-    runs = config.runs()
     rows = []
-    for run in runs:
+    for run in config.runs():
         resolved = run.resolved()
         rows.append(
             {
@@ -168,14 +132,55 @@ def plan(store: ResultsStore, config: SweepConfig, retry_failed: bool = False) -
                 "config_hash": config_hash(resolved),
             }
         )
-    store.add_runs(rows)
+    return rows
+
+
+def plan(
+    store: ResultsStore,
+    config: SweepConfig,
+    retry_failed: bool = False,
+    rows: list[dict[str, Any]] | None = None,
+) -> list[RunConfig]:
+    """Put the sweep's runs in the store and return those still to do.
+
+    A store holds one sweep config: another config is refused, before anything is written.
+    Complete runs are skipped, pending and running (interrupted) ones are returned, failed
+    ones only with retry_failed.
+
+    :param store: the store of the output dir
+    :param config: the sweep
+    :param retry_failed: also return the failed runs
+    :param rows: `planned_rows(config)` if already computed
+    :return: the runs to execute, in sweep order
+    :raises ValueError: if the store was made by another sweep config
+    """
+    document = config.model_dump(mode="json")
+    digest = config_hash(document)
+    stored = store.get_meta("sweep_hash")
+    if stored is not None and stored != digest:
+        differs = _differences(json.loads(store.get_meta("sweep_json") or "{}"), document)
+        raise ValueError(
+            f"{str(store.path)!r} holds results of another config ({differs}); use another "
+            "--out, or the config that made it"
+        )
+    rows = planned_rows(config) if rows is None else rows
     stored_runs = {row["run_id"]: row for row in store.runs()}
     for row in rows:
-        if stored_runs[row["run_id"]]["config_hash"] != row["config_hash"]:
+        there = stored_runs.get(row["run_id"])
+        if there is not None and there["config_hash"] != row["config_hash"]:
             raise ValueError(
                 f"run {row['run_id']!r} in {str(store.path)!r} was made with another resolved "
                 "config (a preset or default changed); use another --out"
             )
+    meta = {"sweep_hash": digest, "sweep_json": json.dumps(document, sort_keys=True)}
+    if stored is None:
+        meta["created"] = utc_now()
+    meta["versions"] = json.dumps(package_versions())
+    meta[SCHEMA_KEY] = str(SCHEMA_VERSION)
+    store.set_meta(meta)
+    store.add_runs(rows)
+    stored_runs = {row["run_id"]: row for row in store.runs()}
+    runs = config.runs()
     wanted = {"pending", "running"} | ({"failed"} if retry_failed else set())
     return [run for run in runs if stored_runs[run.run_id]["status"] in wanted]
 
@@ -335,21 +340,24 @@ def run_sweep(
     :raises ValueError: on bad arguments, or a store made by another sweep config
     """
     check_backend(backend, workers, ray_address)
-    out = output_dir(out)
-    with _exclusive(out), ResultsStore.in_dir(out) as store:
-        engine = store.get_meta("engine")
-        if engine is not None:
-            raise ValueError(
-                f"{str(out)!r} holds runs of the {engine} engine; resume it with --backend "
-                f"{engine}, or choose another --out"
-            )
-        todo = plan(store, config, retry_failed)
-        total = len(store.runs())
-        print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
-        if not todo:
-            return _summary(store, total, {}, interrupted=False)
-        runner = make_backend(backend, workers, run_fn, out, ray_address)
-        return _drive(store, todo, runner, total)
+    rows = planned_rows(config)
+    with left_as_found(out) as found:
+        out = output_dir(out)
+        with _exclusive(out), ResultsStore.in_dir(out) as store:
+            engine = store.get_meta("engine")
+            if engine is not None:
+                raise ValueError(
+                    f"{str(out)!r} holds runs of the {engine} engine; resume it with --backend "
+                    f"{engine}, or choose another --out"
+                )
+            todo = plan(store, config, retry_failed, rows)
+            total = len(store.runs())
+            print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
+            if not todo:
+                return _summary(store, total, {}, interrupted=False)
+            runner = make_backend(backend, workers, run_fn, out, ray_address)
+            found.keep()
+            return _drive(store, todo, runner, total)
 
 
 def train(
@@ -370,10 +378,13 @@ def train(
     """
     settings = {name: getattr(config, name) for name in RunSettings.model_fields}
     sweep = SweepConfig(envs=[config.env], noises=[config.noise], seeds=[config.seed], **settings)
-    out = output_dir(out)
-    with _exclusive(out), ResultsStore.in_dir(out) as store, _interrupt_on_sigterm():
-        todo = plan(store, sweep, retry_failed=True)
-        return _drive(store, todo, InlineBackend(run_fn, out), len(store.runs()))
+    rows = planned_rows(sweep)
+    with left_as_found(out) as found:
+        out = output_dir(out)
+        with _exclusive(out), ResultsStore.in_dir(out) as store, _interrupt_on_sigterm():
+            todo = plan(store, sweep, retry_failed=True, rows=rows)
+            found.keep()
+            return _drive(store, todo, InlineBackend(run_fn, out), len(store.runs()))
 
 
 @contextmanager
