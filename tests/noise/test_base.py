@@ -125,6 +125,12 @@ def test_bad_shape(bad):
         make_noise("perlin", bad)
 
 
+@pytest.mark.parametrize("kind", NOISE_KINDS)
+def test_a_shape_beyond_memory_is_refused_before_allocating(kind):
+    with pytest.raises(ValueError, match=r"holds 1,000,000,000,000 values per step; at most"):
+        make_noise(kind, (10**6, 10**6))
+
+
 @pytest.mark.parametrize("bad", [-1, 1.5, "0"])
 def test_bad_seed(bad):
     with pytest.raises(ValueError, match="seed must be"):

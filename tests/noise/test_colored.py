@@ -1,12 +1,13 @@
 """Colored noise: unit variance, correlation rising with beta, sequences renewed on reset."""
 
 import itertools
+import re
 
 import numpy as np
 import pytest
 
 from perlin_rl.noise import make_noise
-from perlin_rl.noise.colored import colorednoise_variance
+from perlin_rl.noise.colored import MAX_SEQ_LEN, colorednoise_variance
 
 from .helpers import lag1, run
 
@@ -112,3 +113,21 @@ def test_unknown_variance_names_the_choices():
         ValueError, match="unknown variance 'one'; choose one of: unit, colorednoise"
     ):
         make_noise("colored", 2, variance="one")
+
+
+@pytest.mark.parametrize(
+    ("shape", "seq_len", "message"),
+    [
+        ((2, 2), 10**9, "seq_len must be at most 1,048,576 (2^20, longer than any episode"),
+        ((2, 2), 2**20 + 1, "got 1,048,577"),
+        ((512, 512), 1000, "262,144 envs and dimensions is 262,144,000 values held in memory"),
+    ],
+)
+def test_seq_len_is_bounded_by_the_memory_it_holds(shape, seq_len, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        make_noise("pink", shape=shape, seed=0, seq_len=seq_len)
+
+
+def test_the_longest_seq_len_still_builds():
+    proc = make_noise("pink", shape=(1, 1), seed=0, seq_len=MAX_SEQ_LEN)
+    assert proc.params["seq_len"] == MAX_SEQ_LEN

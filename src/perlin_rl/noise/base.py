@@ -32,6 +32,10 @@ def check_restart(restart: object) -> str:
     return check_choice("restart", restart, RESTART_MODES)
 
 
+# 2^27 envs x dims is 1 GiB per float64 array of a step, far beyond any vectorised env.
+MAX_SHAPE_VALUES = 2**27
+
+
 def check_shape(shape: object) -> tuple[int, ...]:
     """Return `shape` as a tuple of positive ints, or raise ValueError.
 
@@ -46,6 +50,12 @@ def check_shape(shape: object) -> tuple[int, ...]:
     ):
         raise ValueError(
             f"shape must be a positive int or a non-empty tuple of positive ints, got {shape!r}"
+        )
+    size = math.prod(int(d) for d in dims)
+    if size > MAX_SHAPE_VALUES:
+        raise ValueError(
+            f"shape {tuple(dims)!r} holds {size:,} values per step; at most "
+            f"{MAX_SHAPE_VALUES:,} (2^27: a process keeps several float64 arrays of its shape)"
         )
     return tuple(int(d) for d in dims)
 

@@ -27,6 +27,11 @@ PUBLISHED_SEQ_LEN = 2**14
 # scale, variance `colorednoise_variance(beta, seq_len)`: 1.052 for pink and 1.003 for
 # HalfBeta at 16384 steps, 1.074 and 1.012 at 1000.
 VARIANCES = ("unit", "colorednoise")
+# A process holds seq_len x envs x dims float32 values, and drawing them takes about four
+# times as many bytes again in colorednoise's float64 FFT. 2^20 steps is 64 published
+# sequences, longer than any episode horizon; 2^27 values is 512 MiB held, about 3 GB drawn.
+MAX_SEQ_LEN = 2**20
+MAX_SEQUENCE_VALUES = 2**27
 DEFAULT_VARIANCE = "unit"
 
 
@@ -51,6 +56,22 @@ def colorednoise_variance(beta: float, seq_len: int) -> float:
     return float(drawn / sigma2)
 
 
+def _check_seq_len(seq_len: object, sequences: int) -> int:
+    seq_len = check_int_at_least(seq_len, "seq_len", 2)
+    if seq_len > MAX_SEQ_LEN:
+        raise ValueError(
+            f"seq_len must be at most {MAX_SEQ_LEN:,} (2^20, longer than any episode horizon; "
+            f"every step of a sequence is held in memory), got {seq_len:,}"
+        )
+    if seq_len * sequences > MAX_SEQUENCE_VALUES:
+        raise ValueError(
+            f"seq_len {seq_len:,} x {sequences:,} envs and dimensions is "
+            f"{seq_len * sequences:,} values held in memory; at most {MAX_SEQUENCE_VALUES:,} "
+            "(512 MiB of float32, about 3 GB while drawing): give a shorter seq_len"
+        )
+    return seq_len
+
+
 class ColoredNoise(NoiseProcess):
     """Gaussian noise with power spectral density 1/f^beta, unit variance in expectation.
 
@@ -64,8 +85,9 @@ class ColoredNoise(NoiseProcess):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator (None = fresh entropy)
     :param beta: the spectral exponent (>= 0)
-    :param seq_len: the sequence length (>= 2); set it to the episode horizon, since the
-        lowest frequency in a sequence is 1 / seq_len
+    :param seq_len: the sequence length (2..2^20, and seq_len x envs x dimensions at most
+        2^27 values); set it to the episode horizon, since the lowest frequency in a sequence
+        is 1 / seq_len
     :param restart: "episode" (a reset, or the end of a sequence, draws a new one) or "never"
         (the published code: sequences drawn once at construction and cycled; resets do
         nothing, so all envs share one step counter)
@@ -88,7 +110,7 @@ class ColoredNoise(NoiseProcess):
         if isinstance(beta, bool) or not isinstance(beta, Real) or not 0.0 <= beta < np.inf:
             raise ValueError(f"beta must be a finite number >= 0, got {beta!r}")
         self._beta = float(beta)
-        self._seq_len = check_int_at_least(seq_len, "seq_len", 2)
+        self._seq_len = _check_seq_len(seq_len, self._n_envs * self._n_dims)
         self._restart = check_restart(restart)
         self._variance = check_choice("variance", variance, VARIANCES)
         self._sequences = np.empty((self._seq_len, self._n_envs, self._n_dims), dtype=np.float32)
