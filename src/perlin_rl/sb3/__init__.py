@@ -16,6 +16,7 @@ with extra_needed("perlin_rl.sb3", "sb3"):
         NoisySquashedDiagGaussianDistribution,
     )
     from perlin_rl.sb3.factory import ALGOS, make_model
+    from perlin_rl.sb3.loading import UntrustedEntryError, load_model
     from perlin_rl.sb3.policies import NoisyActorCriticPolicy, NoisySACPolicy
     from perlin_rl.sb3.streams import NoiseStreams
     from perlin_rl.sb3.vec_env import NoiseResetVecEnv, attach_noise_resets
@@ -32,7 +33,9 @@ __all__ = [
     "NoisySACPolicy",
     "NoisySquashedDiagGaussianDistribution",
     "ProcessActionNoise",
+    "UntrustedEntryError",
     "attach_noise_resets",
     "exploration_std",
+    "load_model",
     "make_model",
 ]
