@@ -1,3 +1,5 @@
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -84,7 +86,9 @@ def test_metaworld_is_seeded_with_500_steps():
 
 
 def test_bad_ids():
-    with pytest.raises(ValueError, match=r"unknown env 'NoSuchEnv-v9'.*dmc/cartpole"):
+    with pytest.raises(
+        ValueError, match=r"unknown env 'NoSuchEnv-v9'.*choose one of the suites: .*dmc"
+    ):
         make_env("NoSuchEnv-v9")
     with pytest.raises(ValueError, match="unknown env 'metaworld/reach-v2'"):
         make_env("metaworld/reach-v2")
@@ -126,3 +130,12 @@ def test_keyword_only_arguments_of_an_entry_point_are_taken():
             make_single_env("PerlinRLTest/KeywordOnly-v0", width=3)
     finally:
         del gym.registry["PerlinRLTest/KeywordOnly-v0"]
+
+
+def test_an_unknown_namespaced_id_is_one_short_line():
+    with pytest.raises(ValueError, match="unknown env 'MujocoMaze/Nope-v0'") as caught:
+        make_env("MujocoMaze/Nope-v0")
+    assert len(str(caught.value)) < 400 and "\n" not in str(caught.value)
+    assert "choose one of the suites: mountaincar, mazes" in str(caught.value)
+    with pytest.raises(ValueError, match=re.escape("(did you mean MujocoMaze/PointSimpleRoom-v0")):
+        make_env("MujocoMaze/PointSimpleRom-v0")

@@ -1,7 +1,9 @@
+import re
+
 import pytest
 
 from perlin_rl.envs import SUITES, actions_are, get_suite, suite_of
-from perlin_rl.envs.suites import Suite
+from perlin_rl.envs.suites import Suite, resolve
 
 
 def test_every_suite_is_there_with_its_ids():
@@ -79,3 +81,8 @@ def test_missing_dependency_names_the_pip_install():
         suite.check_installed()
     for name in SUITES:
         get_suite(name).check_installed()
+
+
+def test_a_misspelt_task_of_a_suite_gets_a_did_you_mean():
+    with pytest.raises(ValueError, match=re.escape("(did you mean dmc/cartpole-swingup_sparse")):
+        resolve("dmc/cartpole-swingup_spars")

@@ -14,7 +14,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 from perlin_rl.envs.presets import normalization
-from perlin_rl.envs.suites import SUITES, Suite, resolve, suite_of
+from perlin_rl.envs.suites import SUITES, Suite, did_you_mean, resolve, suite_of
 from perlin_rl.envs.wrappers import SuccessInfo
 from perlin_rl.silencers import glfw_display_error_ignored, import_notices_dropped
 
@@ -60,11 +60,12 @@ def _build(suite: Suite | None, task: str, seed: int, env_kwargs: dict[str, Any]
         try:
             return gym.make(task, **env_kwargs)
         except gym.error.UnregisteredEnv as err:
-            known = "; ".join(f"{name}: {', '.join(ids)}" for name, ids in SUITES.items())
+            known = [env for ids in SUITES.values() for env in ids] + list(gym.registry)
             raise ValueError(
-                f"unknown env '{task}' ({err}); use a gymnasium id or one of the suites' "
-                f"ids: {known}"
-            ) from err
+                f"unknown env '{task}' ({err}){did_you_mean(task, known)}; use a gymnasium id "
+                f"or an env of a suite (see docs/envs.md), choose one of the suites: "
+                f"{', '.join(SUITES)}"
+            ) from None
     suite.check_installed()
     if suite.name == "pybullet":
         from perlin_rl.envs.pybullet_compat import make_bullet_env

@@ -5,7 +5,9 @@ An env id is ``"<suite>/<task>"`` (``"dmc/cartpole-swingup_sparse"``); plain gym
 
 from __future__ import annotations
 
+import difflib
 import importlib.util
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
@@ -246,6 +248,16 @@ _OWN_ACTIONS: dict[str, ActionKind] = {
 }
 
 
+def did_you_mean(env_id: str, known: Iterable[str]) -> str:
+    """Return `` (did you mean A, B?)`` naming the known ids nearest to a misspelt one, or "".
+
+    :param env_id: the unknown id
+    :param known: the ids it may have meant
+    """
+    close = difflib.get_close_matches(env_id, list(known), n=3, cutoff=0.8)
+    return f" (did you mean {', '.join(close)}?)" if close else ""
+
+
 def resolve(env_id: str) -> tuple[Suite | None, str]:
     """Split an env id into its suite and task; a plain gymnasium id outside suites: (None, id).
 
@@ -258,7 +270,8 @@ def resolve(env_id: str) -> tuple[Suite | None, str]:
         suite = SUITE_SPECS[prefix]
         if task not in suite.tasks:
             raise ValueError(
-                f"unknown env '{env_id}'; suite '{prefix}' holds: {', '.join(suite.env_ids)}"
+                f"unknown env '{env_id}'{did_you_mean(env_id, suite.env_ids)}; suite "
+                f"'{prefix}' holds: {', '.join(suite.env_ids)}"
             )
         return suite, task
     if env_id in _BY_GYM_ID:

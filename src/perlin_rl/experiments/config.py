@@ -6,7 +6,6 @@ A run is one (env, noise, seed) with its settings; YAML files and `--set` are re
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import importlib
 import json
@@ -70,7 +69,7 @@ def check_env(env_id: str) -> None:
     import gymnasium
 
     from perlin_rl.envs import SUITES
-    from perlin_rl.envs.suites import resolve
+    from perlin_rl.envs.suites import did_you_mean, resolve
 
     suite, _ = resolve(env_id)
     if suite is not None or env_id in gymnasium.registry:
@@ -86,8 +85,7 @@ def check_env(env_id: str) -> None:
         if name in gymnasium.registry:
             return
     known = [env for envs in SUITES.values() for env in envs] + list(gymnasium.registry)
-    close = difflib.get_close_matches(name if sep else env_id, known, n=3, cutoff=0.8)
-    hint = f" (did you mean {', '.join(close)}?)" if close else ""
+    hint = did_you_mean(name if sep else env_id, known)
     raise ValueError(
         f"unknown env {env_id!r}{hint}; use a gymnasium id, 'module:EnvId', or an env of a "
         f"suite (see docs/envs.md), choose one of the suites: {', '.join(SUITES)}"
