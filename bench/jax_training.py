@@ -20,6 +20,10 @@ import os
 import platform
 import time
 
+# perlin_rl.sb3 first: it imports the old gym (pybullet's) quietly; SB3 would print its banner.
+from perlin_rl.sb3 import make_model
+
+# isort: split
 import stable_baselines3
 import torch as th
 from stable_baselines3.common.logger import Logger
@@ -27,7 +31,6 @@ from stable_baselines3.common.logger import Logger
 from machine_info import cpu_name
 from perlin_rl.envs import make_env, preset
 from perlin_rl.envs.presets import noise_kwargs
-from perlin_rl.sb3 import make_model
 
 ENV = "MountainCarContinuous-v0"
 ROLLOUT = 2048  # table 1's samples per rollout under the "total" reading

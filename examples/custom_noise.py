@@ -11,12 +11,14 @@ import argparse
 from collections.abc import Iterable
 from typing import Any
 
+# perlin_rl.sb3 first: it imports the old gym (pybullet's) quietly; SB3 would print its banner.
+from perlin_rl.noise import NoiseProcess
+from perlin_rl.sb3 import make_model
+
+# isort: split
 import numpy as np
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
-
-from perlin_rl.noise import NoiseProcess
-from perlin_rl.sb3 import make_model
 
 
 class HeldNoise(NoiseProcess):

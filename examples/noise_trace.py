@@ -23,10 +23,21 @@ def trace(kind: str, steps: int, **params: float) -> np.ndarray:
     return np.stack([proc.sample()[0, 0] for _ in range(steps)])
 
 
+def steps_arg(text: str) -> int:
+    """Parse --steps: a whole number >= 2 (the jerk of a trace needs two steps)."""
+    try:
+        steps = int(text)
+    except ValueError:
+        steps = 0
+    if steps < 2:
+        raise argparse.ArgumentTypeError(f"expected a whole number of steps >= 2, got {text!r}")
+    return steps
+
+
 def main() -> None:
     """Draw both noises, print their statistics and write the plot."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=500)
+    parser.add_argument("--steps", type=steps_arg, default=500, help="steps drawn (>= 2)")
     parser.add_argument("--out", default="noise_trace.png")
     args = parser.parse_args()
 

@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import argparse
 
+# perlin_rl.sb3 first: it imports the old gym (pybullet's) quietly; SB3 would print its banner.
+from perlin_rl.sb3 import NoisyActorCriticPolicy, make_model
+
+# isort: split
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
-
-from perlin_rl.sb3 import NoisyActorCriticPolicy, make_model
 
 
 def main() -> None:

@@ -5,8 +5,10 @@ In this process rather than one subprocess each: torch and SB3 are imported once
 
 from __future__ import annotations
 
+import os
 import re
 import runpy
+import subprocess
 import sys
 from pathlib import Path
 
@@ -93,3 +95,35 @@ def test_sweep_and_report_from_python(run_example, tmp_path: Path) -> None:
     report = (tmp_path / "sweep" / "report.md").read_text()
     assert "| Pendulum-v1 | perlin | 1 |" in report
     assert "| Pendulum-v1 | white | 1 |" in report
+
+
+@pytest.mark.parametrize("steps", ["-5", "1", "x"])
+def test_noise_trace_refuses_a_bad_step_count_in_one_line(steps, tmp_path: Path) -> None:
+    script = EXAMPLES / "noise_trace.py"
+    done = subprocess.run(
+        [sys.executable, str(script), "--steps", steps],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert f"argument --steps: expected a whole number of steps >= 2, got '{steps}'" in done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+QUIET = ["ppo_pendulum.py", "sac_td3_pendulum.py", "custom_noise.py", "../bench/jax_training.py"]
+
+
+@pytest.mark.parametrize("name", QUIET)
+def test_an_example_prints_no_gym_banner(name: str, tmp_path: Path) -> None:
+    # In a process of its own: the banner is printed on the first import of gym only. --help
+    # exits after every module-level import.
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / name), "--help"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    assert done.returncode == 0, done.stderr
+    assert "Gym has been unmaintained" not in done.stderr + done.stdout
