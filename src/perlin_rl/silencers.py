@@ -13,6 +13,7 @@ import os
 import re
 import sys
 import tempfile
+import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -150,3 +151,26 @@ def _fd_lines_dropped(fd: int, stream: TextIO) -> Iterator[None]:
 def _is_bullet_line(line: bytes) -> bool:
     text = line.decode(errors="replace").rstrip("\r\n")
     return any(pattern.match(text) for pattern in BULLET_LINES)
+
+
+@contextmanager
+def tensorboard_thread_errors_deferred() -> Iterator[None]:
+    """Print no traceback when TensorBoard's writer thread fails (a full disk): the run raises it.
+
+    The thread keeps its exception and re-raises it in the thread that writes or closes next,
+    so the run fails with it (a worker's failed run, one line); its own traceback on stderr
+    would say the same thing twice. Any other thread's exception is printed as before.
+    """
+    previous = threading.excepthook
+
+    def hook(args: threading.ExceptHookArgs) -> None:
+        thread = args.thread
+        writer = type(thread).__module__.startswith("tensorboard.") if thread else False
+        if not (writer and getattr(thread, "exception", None) is args.exc_value):
+            previous(args)
+
+    threading.excepthook = hook
+    try:
+        yield
+    finally:
+        threading.excepthook = previous

@@ -20,6 +20,7 @@ from tqdm import TqdmExperimentalWarning
 from perlin_rl.experiments.config import RunConfig
 from perlin_rl.experiments.evaluation import EvaluationCallback
 from perlin_rl.experiments.store import EvalRecord
+from perlin_rl.silencers import tensorboard_thread_errors_deferred
 
 # Evaluation envs are seeded apart from the training envs (which use seed .. seed + n_envs - 1).
 EVAL_SEED_OFFSET = 1_000_003
@@ -117,7 +118,7 @@ def run_training(
             actions_are(config.env),
             timesteps=config.timesteps,
         )
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), tensorboard_thread_errors_deferred():
             # SB3's progress bar is tqdm.rich, which warns that it is experimental.
             warnings.simplefilter("ignore", TqdmExperimentalWarning)
             model.learn(config.timesteps, callback=callback, progress_bar=progress_bar)
