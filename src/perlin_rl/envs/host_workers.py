@@ -117,4 +117,4 @@ def serve(read_fd: int, write_fd: int, factory: str, kwargs: str = "{}") -> None
 
 
 if __name__ == "__main__":
-    serve(int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4])
+    serve(int(sys.argv[1]), int(sys.argv[2]), *sys.argv[3:5])
