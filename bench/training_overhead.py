@@ -2,10 +2,12 @@
 
 White, perlin, pink and gSDE through ``make_model``, plus SB3's plain ``MlpPolicy`` as the
 reference without perlin-rl, side by side in one process on MountainCarContinuous-v0 (1 action
-dim) and HalfCheetah-v5 (6 dims), 4 envs, the paper's base hyper-parameters (appendix C,
-table 1). Repeats are interleaved so load from other processes hits every variant alike, and
-every ratio is against plain SB3. Run: ``.venv/bin/python bench/training_overhead.py
-[--repeats 7] [--rollouts 3] [--variants "sb3 MlpPolicy,white,perlin"]``.
+dim) and HalfCheetah-v5 (6 dims), 4 envs, in two settings: the paper's base hyper-parameters
+(appendix C, table 1) and a collection-dominated one (the same with one epoch, so the rollout,
+where the noise is drawn and the restarts happen, is most of the time). Repeats are
+interleaved so load from other processes hits every variant alike, and every ratio is against
+plain SB3. Run: ``.venv/bin/python bench/training_overhead.py [--repeats 7] [--rollouts 3]
+[--variants "sb3 MlpPolicy,white,perlin"] [--settings "collection-dominated"]``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,6 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
 import stable_baselines3
 import torch as th
 from stable_baselines3 import PPO
@@ -50,7 +51,13 @@ BASE = {
         "log_std_init": 0.0,
     },
 }
-GSDE = {**BASE, "n_epochs": 20, "batch_size": 2048}
+GSDE = {"n_epochs": 20, "batch_size": 2048}
+# Per setting: the PPO arguments, and gSDE's own on top of them.
+SETTINGS: dict[str, tuple[dict, dict]] = {
+    "table 1": (BASE, GSDE),
+    # n_steps 512 x 4 envs, batch 128 as table 1, but one epoch: collection dominates.
+    "collection-dominated": ({**BASE, "n_epochs": 1}, {"n_epochs": 1}),
+}
 
 
 def venv(env_id: str, seed: int) -> VecNormalize:
@@ -58,17 +65,19 @@ def venv(env_id: str, seed: int) -> VecNormalize:
     return VecNormalize(make_vec_env(env_id, n_envs=N_ENVS, seed=seed))
 
 
-def variants() -> dict[str, Callable[[VecNormalize, int], BaseAlgorithm]]:
-    """Return, per variant, a function building its PPO model on an env with a seed."""
+def variants(setting: str) -> dict[str, Callable[[VecNormalize, int], BaseAlgorithm]]:
+    """Return, per variant, a function building its PPO model of ``setting`` on an env."""
+    base, gsde_own = SETTINGS[setting]
+    gsde = {**base, **gsde_own}
     return {
-        "sb3 MlpPolicy": lambda env, seed: PPO("MlpPolicy", env, seed=seed, **BASE),
-        "white": lambda env, seed: make_model("PPO", env, noise="white", seed=seed, **BASE),
+        "sb3 MlpPolicy": lambda env, seed: PPO("MlpPolicy", env, seed=seed, **base),
+        "white": lambda env, seed: make_model("PPO", env, noise="white", seed=seed, **base),
         "perlin": lambda env, seed: make_model(
-            "PPO", env, noise="perlin", noise_kwargs={"k_speed": 0.33}, seed=seed, **BASE
+            "PPO", env, noise="perlin", noise_kwargs={"k_speed": 0.33}, seed=seed, **base
         ),
-        "pink": lambda env, seed: make_model("PPO", env, noise="pink", seed=seed, **BASE),
+        "pink": lambda env, seed: make_model("PPO", env, noise="pink", seed=seed, **base),
         "gsde": lambda env, seed: make_model(
-            "PPO", env, noise="gsde", noise_kwargs={"sde_sample_freq": 4}, seed=seed, **GSDE
+            "PPO", env, noise="gsde", noise_kwargs={"sde_sample_freq": 4}, seed=seed, **gsde
         ),
     }
 
@@ -112,8 +121,8 @@ def forward_costs(
 ) -> dict[str, float]:
     """Return each variant's fastest time of one collection ``policy(obs)`` call, in us.
 
-    As in ``collect_rollouts``: no gradients, the 4 envs' observations, and a new
-    ``_last_episode_starts`` array before each call (no episode ends). Blocks of 500 calls are
+    As in ``collect_rollouts``: no gradients, the 4 envs' observations (no episode ends; the
+    restarts happen in the env wrapper, outside this call). Blocks of 500 calls are
     interleaved across the variants; the fastest block is the least disturbed.
     """
     models = {name: build(venv(env_id, 0), 0) for name, build in builds.items()}
@@ -124,7 +133,6 @@ def forward_costs(
             start = time.process_time()
             with th.no_grad():
                 for _ in range(500):
-                    model._last_episode_starts = np.zeros(N_ENVS, dtype=bool)
                     model.policy(obs)
             best[name] = min(best[name], (time.process_time() - start) / 500 * 1e6)
     for model in models.values():
@@ -147,28 +155,40 @@ def main() -> None:
     parser.add_argument(
         "--variants", help=f"comma-separated variants to run (default all; {REFERENCE} always)"
     )
+    parser.add_argument(
+        "--settings", help=f"comma-separated settings (default all: {', '.join(SETTINGS)})"
+    )
     args = parser.parse_args()
     # SB3's advice for MLP policies on CPU; on a shared machine more threads only contend.
     th.set_num_threads(1)
-    builds = variants()
+    settings = list(SETTINGS)
+    if args.settings:
+        settings = [name.strip() for name in args.settings.split(",")]
+        unknown = sorted(set(settings) - set(SETTINGS))
+        if unknown:
+            parser.error(f"unknown settings {unknown}; choose one of: {', '.join(SETTINGS)}")
+    names = list(variants(settings[0]))
     if args.variants:
         chosen = {REFERENCE, *(name.strip() for name in args.variants.split(","))}
-        unknown = sorted(chosen - set(builds))
+        unknown = sorted(chosen - set(names))
         if unknown:
-            parser.error(f"unknown variants {unknown}; choose one of: {', '.join(builds)}")
-        builds = {name: build for name, build in builds.items() if name in chosen}
+            parser.error(f"unknown variants {unknown}; choose one of: {', '.join(names)}")
+        names = [name for name in names if name in chosen]
     load_before = os.getloadavg()
-    runs: dict[tuple[str, str], list[Run]] = {}
-    for env_id in ENVS:
-        timed_run(builds[REFERENCE], env_id, seed=0, rollouts=1)  # warm-up, not counted
-        names = list(builds)
-        for repeat in range(args.repeats):
-            # Rotate the order so no variant always runs first (or last) in a round.
-            shift = repeat % len(names)
-            for name in names[shift:] + names[:shift]:
-                run = timed_run(builds[name], env_id, seed=repeat, rollouts=args.rollouts)
-                runs.setdefault((env_id, name), []).append(run)
-    costs = {env_id: forward_costs(builds, env_id, blocks=3 * args.repeats) for env_id in ENVS}
+    runs: dict[tuple[str, str, str], list[Run]] = {}
+    for setting in settings:
+        builds = variants(setting)
+        for env_id in ENVS:
+            timed_run(builds[REFERENCE], env_id, seed=0, rollouts=1)  # warm-up, not counted
+            for repeat in range(args.repeats):
+                # Rotate the order so no variant always runs first (or last) in a round.
+                shift = repeat % len(names)
+                for name in names[shift:] + names[:shift]:
+                    run = timed_run(builds[name], env_id, seed=repeat, rollouts=args.rollouts)
+                    runs.setdefault((setting, env_id, name), []).append(run)
+    # One policy call does not depend on the epochs: measured once, with the first setting.
+    first = {name: build for name, build in variants(settings[0]).items() if name in names}
+    costs = {env_id: forward_costs(first, env_id, blocks=3 * args.repeats) for env_id in ENVS}
     load_after = os.getloadavg()
     print(f"Machine: {machine()}")
     print(f"Load average (1, 5, 15 min) before: {load_before}, after: {load_after}")
@@ -180,30 +200,31 @@ def main() -> None:
         "round, which cancels load that drifts between rounds\n"
     )
     print(
-        "| env | noise | steps/s, CPU time | vs sb3 | steps/s, wall | vs sb3 "
+        "| setting | env | noise | steps/s, CPU time | vs sb3 | steps/s, wall | vs sb3 "
         "| collection only, steps/s, CPU time | vs sb3 |"
     )
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     collected = BASE["n_steps"] * N_ENVS
 
     def rates(run: Run) -> tuple[float, float, float]:
         return run.steps / run.cpu, run.steps / run.wall, collected / run.collect_cpu
 
-    for env_id in ENVS:
-        reference = [rates(r) for r in runs[(env_id, REFERENCE)]]
-        for name in builds:
-            mine = [rates(r) for r in runs[(env_id, name)]]
-            cells = [env_id, name]
-            for column in range(3):
-                # Other processes only ever slow a run down: the fastest run is the least
-                # disturbed estimate of a variant's own cost.
-                best = max(rate[column] for rate in mine)
-                ratios = [m[column] / r[column] for m, r in zip(mine, reference, strict=True)]
-                cells += [f"{best:.0f}", f"{statistics.median(ratios):.3f}"]
-            print("| " + " | ".join(cells) + " |")
+    for setting in settings:
+        for env_id in ENVS:
+            reference = [rates(r) for r in runs[(setting, env_id, REFERENCE)]]
+            for name in names:
+                mine = [rates(r) for r in runs[(setting, env_id, name)]]
+                cells = [setting, env_id, name]
+                for column in range(3):
+                    # Other processes only ever slow a run down: the fastest run is the least
+                    # disturbed estimate of a variant's own cost.
+                    best = max(rate[column] for rate in mine)
+                    ratios = [m[column] / r[column] for m, r in zip(mine, reference, strict=True)]
+                    cells += [f"{best:.0f}", f"{statistics.median(ratios):.3f}"]
+                print("| " + " | ".join(cells) + " |")
     print("\nOne collection `policy(obs)` call (4 envs, no gradients), fastest block, in us:\n")
-    print("| env | " + " | ".join(builds) + " |")
-    print("| --- |" + " ---: |" * len(builds))
+    print("| env | " + " | ".join(names) + " |")
+    print("| --- |" + " ---: |" * len(names))
     for env_id, cost in costs.items():
         reference = cost[REFERENCE]
         cells = [f"{us:.1f} ({us - reference:+.1f})" for us in cost.values()]

@@ -11,7 +11,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
-from perlin_rl.sb3 import NoisyActorCriticPolicy, make_model
+from perlin_rl.sb3 import NoisyActorCriticPolicy, attach_noise_resets, make_model
 
 
 def main() -> None:
@@ -30,7 +30,8 @@ def main() -> None:
     mean, std = evaluate_policy(model, env, n_eval_episodes=4)
     print(f"make_model: return {mean:.1f} +- {std:.1f}")
 
-    # 2. The same policy the plain SB3 way: the noise goes in policy_kwargs.
+    # 2. The same policy the plain SB3 way: the noise goes in policy_kwargs, and one call
+    # makes each env's noise restart at its episode end (make_model makes it itself).
     env = make_vec_env("Pendulum-v1", n_envs=4, seed=0)
     model = PPO(
         NoisyActorCriticPolicy,
@@ -39,6 +40,7 @@ def main() -> None:
         policy_kwargs={"noise": "perlin", "noise_kwargs": {"k_speed": 0.33}},
         **ppo_kwargs,
     )
+    attach_noise_resets(model)
     model.learn(args.timesteps)
     mean, std = evaluate_policy(model, env, n_eval_episodes=4)
     print(f"plain SB3:  return {mean:.1f} +- {std:.1f}")

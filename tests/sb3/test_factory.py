@@ -16,6 +16,7 @@ from perlin_rl.sb3 import (
     NoisyActorCriticPolicy,
     NoisySACPolicy,
     ProcessActionNoise,
+    attach_noise_resets,
     make_model,
 )
 
@@ -173,6 +174,7 @@ def test_save_load_keeps_the_noise_and_training_continues(algo, cls, tmp_path):
     for a, b in zip(_draws(restored), _draws(streams), strict=True):
         np.testing.assert_array_equal(a, b)
     steps = loaded.num_timesteps
+    attach_noise_resets(loaded)  # SB3's load builds the model, so the one call is ours
     loaded.learn(512, reset_num_timesteps=False)
     assert loaded.num_timesteps >= steps + 512
 
@@ -199,9 +201,11 @@ def test_a_fresh_process_loading_a_model_restarts_its_noise_and_keeps_training(t
         "from stable_baselines3 import PPO\n"
         "from stable_baselines3.common.env_util import make_vec_env\n"
         "from stable_baselines3.common.base_class import BaseAlgorithm\n"
+        "from perlin_rl.sb3 import attach_noise_resets\n"
         f"model = PPO.load({str(tmp_path / 'model.zip')!r})\n"
         "assert not hasattr(BaseAlgorithm._setup_learn, '__wrapped__')\n"
         "model.set_env(make_vec_env('Pendulum-v1', n_envs=2, seed=1))\n"
+        "attach_noise_resets(model)\n"
         "model.learn(32, reset_num_timesteps=False)\n"
         "streams = model.policy.noise_streams\n"
         "print(type(model.policy).__name__, streams.n_envs, model.num_timesteps)\n"

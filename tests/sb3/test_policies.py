@@ -7,7 +7,7 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
 from stable_baselines3.common.evaluation import evaluate_policy
 
-from perlin_rl.sb3 import NoisyActorCriticPolicy, NoisySACPolicy
+from perlin_rl.sb3 import NoisyActorCriticPolicy, NoisySACPolicy, attach_noise_resets
 from perlin_rl.sb3.distributions import (
     NoisyDiagGaussianDistribution,
     NoisySquashedDiagGaussianDistribution,
@@ -141,6 +141,7 @@ def test_softplus_std_is_per_state_trained_and_saved(tmp_path):
     # ortho_init gives the head the action net's gain 0.01: every state starts near 0.5.
     assert th.all((start - 0.5).abs() < 0.05)
     before = policy.std_net.linear.weight.detach().clone()
+    attach_noise_resets(model)
     model.learn(128)
     assert not th.equal(before, policy.std_net.linear.weight)
     with th.no_grad():
@@ -184,6 +185,7 @@ def test_sac_softplus_std_replaces_the_log_std_head_and_keeps_the_squashed_log_p
     expected_actions, expected_log_prob = plain.log_prob_from_params(mean, log_std)
     th.testing.assert_close(actions, expected_actions)
     th.testing.assert_close(log_prob, expected_log_prob)
+    attach_noise_resets(sac)
     sac.learn(40)
     sac.save(tmp_path / "sac.zip")
     loaded = SAC.load(tmp_path / "sac.zip")

@@ -1,6 +1,7 @@
 """Drop-in exploration noise for Stable-Baselines3: PPO, A2C, TRPO, SAC, TD3 and DDPG.
 
-Importing it changes nothing in SB3: each noisy policy hooks into the model that builds it.
+Importing it changes nothing in SB3: ``attach_noise_resets(model)`` (which ``make_model`` calls)
+wraps a model's training env so each env's noise restarts at its episode end.
 It needs the `sb3` extra: `pip install "perlin-rl[sb3]"`.
 """
 
@@ -10,7 +11,13 @@ from perlin_rl.silencers import import_gym_quietly
 import_gym_quietly()
 with extra_needed("perlin_rl.sb3", "sb3"):
     from perlin_rl.sb3.action_noise import ProcessActionNoise
-    from perlin_rl.sb3.callbacks import MSJ_KEY, STD_KEY, ExplorationLogCallback, exploration_std
+    from perlin_rl.sb3.callbacks import (
+        MSJ_KEY,
+        STD_KEY,
+        AttachNoiseResets,
+        ExplorationLogCallback,
+        exploration_std,
+    )
     from perlin_rl.sb3.distributions import (
         NoisyDiagGaussianDistribution,
         NoisySquashedDiagGaussianDistribution,
@@ -24,6 +31,7 @@ __all__ = [
     "ALGOS",
     "MSJ_KEY",
     "STD_KEY",
+    "AttachNoiseResets",
     "ExplorationLogCallback",
     "NoiseResetVecEnv",
     "NoiseStreams",

@@ -1,6 +1,6 @@
-"""What a training run logs of its exploration: the mean squared jerk and the policy's std.
+"""Callbacks: the exploration log, and the noise restarts for tools that build the model.
 
-An opt-in callback; the per-env noise restarts need none (see ``perlin_rl.sb3.vec_env``).
+``ExplorationLogCallback`` is opt-in; ``AttachNoiseResets`` serves tools such as the RL Zoo.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 
 from perlin_rl.metrics import JerkMeter
 from perlin_rl.sb3.action_noise import ProcessActionNoise
+from perlin_rl.sb3.vec_env import attach_noise_resets
 
 MSJ_KEY = "rollout/action_msj"
 STD_KEY = "rollout/policy_std"
@@ -85,3 +86,18 @@ class ExplorationLogCallback(BaseCallback):
         std = exploration_std(self.model)
         if std is not None:
             self.logger.record(STD_KEY, std)
+
+
+class AttachNoiseResets(BaseCallback):
+    """Call ``attach_noise_resets(model)`` when ``learn`` starts, for tools that build the model.
+
+    The RL Zoo builds ``PPO(NoisyActorCriticPolicy, env)`` itself, so the one call a noisy
+    policy needs cannot follow it; the Zoo passes the callbacks its hyper-parameters name
+    (``callback: perlin_rl.sb3.AttachNoiseResets``) to ``learn``, where this one makes it.
+    """
+
+    def _init_callback(self) -> None:
+        attach_noise_resets(self.model)
+
+    def _on_step(self) -> bool:
+        return True

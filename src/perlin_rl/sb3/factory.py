@@ -19,6 +19,7 @@ from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.registry import DEFAULT_SDE_SAMPLE_FREQ
 from perlin_rl.sb3.action_noise import ProcessActionNoise
 from perlin_rl.sb3.policies import NoisyActorCriticPolicy, NoisySACPolicy, check_box_action_space
+from perlin_rl.sb3.vec_env import attach_noise_resets
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {
     "PPO": PPO,
@@ -90,7 +91,9 @@ def make_model(
         "noise": noise,
         "noise_kwargs": kwargs or None,
     }
-    return cls(policy, env, seed=seed, policy_kwargs=policy_kwargs, **algo_kwargs)
+    model = cls(policy, env, seed=seed, policy_kwargs=policy_kwargs, **algo_kwargs)
+    attach_noise_resets(model)
+    return model
 
 
 def _make_gsde(

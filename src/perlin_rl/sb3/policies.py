@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import sys
-import weakref
 from collections.abc import Mapping
 from functools import partial
 from typing import Any
@@ -16,7 +14,6 @@ from typing import Any
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import get_action_dim
@@ -32,10 +29,6 @@ from perlin_rl.sb3.distributions import (
 )
 from perlin_rl.sb3.noise_state import decode_streams_state, encode_streams_state
 from perlin_rl.sb3.streams import NoiseStreams
-from perlin_rl.sb3.vec_env import NoiseResetVecEnv, attach_noise_resets
-
-# How far up the stack the algorithm whose `_setup_model` builds a policy is looked for.
-_BUILDER_DEPTH = 6
 
 
 def check_box_action_space(action_space: spaces.Space) -> None:
@@ -71,34 +64,19 @@ def _noise_seed() -> int:
     return int(th.randint(0, 2**31 - 1, (1,)).item())
 
 
-def _building_algorithm() -> BaseAlgorithm | None:
-    """Return the SB3 algorithm whose ``_setup_model`` is building the calling policy, if any.
-
-    SB3 hands a policy only spaces and a schedule; the algorithm that builds it is the caller
-    (``self.policy = self.policy_class(...)`` in ``_setup_model``), a few frames up.
-    """
-    frame = sys._getframe(2)
-    for _ in range(_BUILDER_DEPTH):
-        if frame is None:
-            return None
-        owner = frame.f_locals.get("self")
-        if frame.f_code.co_name == "_setup_model" and isinstance(owner, BaseAlgorithm):
-            return owner
-        frame = frame.f_back
-    return None
-
-
 class NoisyPolicyMixin:
     """What both noisy policies share: the checks, the noise streams, their saving, evaluation.
 
-    When an SB3 algorithm builds the policy (``PPO(NoisyActorCriticPolicy, env)``,
-    ``make_model``, ``PPO.load(path, env=env)``), the policy keeps a weak reference to it and
-    restarts each env's stream at its episode end: PPO, A2C and TRPO say which envs start an
-    episode in ``_last_episode_starts``, read before each collection step; SAC says it nowhere,
-    so its training env is wrapped in a ``NoiseResetVecEnv`` that sees the ``dones``. No other
-    model and nothing in SB3 changes. The streams' state travels in the policy's
-    ``state_dict`` (``_extra_state``) as plain tensors and JSON, so ``model.save`` / ``load``
-    and ``policy.save`` / ``load`` keep it, and ``torch.load(weights_only=True)`` of it can run
+    Each env's training stream restarts at its episode end through the restart source that
+    ``perlin_rl.sb3.attach_noise_resets(model)`` puts under the training env's wrappers (a
+    ``NoiseResetVecEnv``, which sees the ``dones``); ``make_model`` calls it, and a model built
+    the SB3 way (``PPO(NoisyActorCriticPolicy, env)``) needs that one call. A training sample
+    without it raises a ValueError naming the call: PPO, A2C and TRPO at their first
+    collection step, SAC (whose collection is a ``predict``, told apart by the restart source)
+    at its first gradient update. No other model and nothing in SB3 changes. The streams'
+    state travels in the policy's ``state_dict`` (``_extra_state``) as plain tensors and JSON,
+    so ``model.save`` / ``load`` and ``policy.save`` / ``load`` keep it, and
+    ``torch.load(weights_only=True)`` of it can run
     no code.
 
     :param observation_space: observation space
@@ -141,21 +119,23 @@ class NoisyPolicyMixin:
         action_dim = get_action_dim(action_space)
         self.noise_streams = NoiseStreams(noise, noise_kwargs, action_dim, seed=_noise_seed())
         self._use_noise_streams(self.noise_streams)
-        algorithm = _building_algorithm()
-        self._algorithm = None if algorithm is None else weakref.ref(algorithm)
-        if algorithm is not None:
-            self._attach(algorithm)
 
-    def _attach(self, algorithm: BaseAlgorithm) -> None:
-        """Connect the streams to the algorithm that builds the policy, before its first learn."""
-
-    def _collects(self, observation: Any) -> bool:
-        """Tell whether a ``predict`` on ``observation`` is the algorithm's own collection call."""
+    def _collects(self, episode_start: np.ndarray | None) -> bool:
+        """Tell whether a ``predict`` is the algorithm's own collection call."""
         return False
 
-    def _builder(self) -> BaseAlgorithm | None:
-        """Return the algorithm that built the policy, if it still exists."""
-        return None if self._algorithm is None else self._algorithm()
+    def set_training_mode(self, mode: bool) -> None:
+        """SB3's ``set_training_mode``; the algorithms' ``train`` calls it with True per update.
+
+        At an update it checks that the noise drawn since the last one came from a collection
+        on the training env the restart source wraps.
+
+        :param mode: True for training mode
+        :raises ValueError: if noise was drawn but the restart source saw no env step
+        """
+        if mode:
+            self.noise_streams.check_update()
+        super().set_training_mode(mode)  # type: ignore[misc]
 
     def _use_noise_streams(self, streams: NoiseStreams) -> None:
         """Put the distribution that draws from ``streams`` in place of SB3's."""
@@ -201,7 +181,7 @@ class NoisyPolicyMixin:
             starts = np.asarray(episode_start, dtype=bool).reshape(-1)
             if starts.any():
                 self.noise_streams.reset_for_call(starts.size, np.flatnonzero(starts))
-        self.noise_streams.collecting = self._collects(observation)
+        self.noise_streams.collecting = self._collects(episode_start)
         try:
             return super().predict(observation, state, episode_start, deterministic)  # type: ignore[misc]
         finally:
@@ -213,8 +193,9 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
 
     Actions are ``mean + std * eps`` with eps from ``noise``, one stream per env; everything else
     (networks, log_prob, entropy, KL, ``log_std``) is SB3's. Use it the SB3 way,
-    ``PPO(NoisyActorCriticPolicy, env, policy_kwargs={"noise": "perlin"})``, or via
-    ``make_model``; in both, each env's stream restarts at its episode end. ``forward`` (which
+    ``PPO(NoisyActorCriticPolicy, env, policy_kwargs={"noise": "perlin"})`` followed by
+    ``attach_noise_resets(model)``, or via ``make_model``; in both, each env's stream restarts
+    at its episode end. ``forward`` (which
     SB3 calls only to collect rollouts) draws from the training streams; ``predict`` from
     evaluation streams. ``std="softplus"`` replaces SB3's state-independent ``log_std`` by the
     published code's per-state std (``SoftplusStd``, starting at ``exp(log_std_init)``; with
@@ -224,21 +205,6 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
 
     def _use_noise_streams(self, streams: NoiseStreams) -> None:
         self.action_dist = NoisyDiagGaussianDistribution(streams.action_dim, streams)
-
-    def _attach(self, algorithm: BaseAlgorithm) -> None:
-        if algorithm.env is not None:
-            self.noise_streams.bind(algorithm.env.num_envs)
-
-    def _restart_started_episodes(self) -> None:
-        """Restart the training streams of the envs whose episode starts with this step.
-
-        The on-policy algorithms keep which envs start an episode in ``_last_episode_starts``
-        (all of them after ``learn`` resets the env, else the last step's ``dones``), a new
-        array each step: each one is applied once, before the step's noise is drawn.
-        """
-        algorithm = self._builder()
-        if algorithm is not None and algorithm._last_episode_starts is not None:
-            self.noise_streams.restart_started(algorithm._last_episode_starts)
 
     def _build(self, lr_schedule: Schedule) -> None:
         super()._build(lr_schedule)
@@ -270,8 +236,10 @@ class NoisyActorCriticPolicy(NoisyPolicyMixin, ActorCriticPolicy):
         :param obs: the observations of the training envs
         :param deterministic: whether to return the mean action
         :return: actions, values and log probabilities of the actions
+        :raises ValueError: if no restart source is attached (``attach_noise_resets``)
         """
-        self._restart_started_episodes()
+        if not deterministic:
+            self.noise_streams.check_restarts()
         self.noise_streams.collecting = True
         try:
             return super().forward(obs, deterministic)
@@ -284,36 +252,22 @@ class NoisySACPolicy(NoisyPolicyMixin, SACPolicy):
 
     Action selection returns ``tanh(mean + std * eps)``; the actor loss and the target keep
     SB3's white reparameterised draws on the replay batch. Use it the SB3 way,
-    ``SAC(NoisySACPolicy, env, policy_kwargs={"noise": "perlin"})``, or via ``make_model``.
-    SAC collects through ``predict`` on its last observation, so that call (and only a call on
-    that very array) draws from the training streams. Parameters: those of
-    ``NoisyPolicyMixin``.
+    ``SAC(NoisySACPolicy, env, policy_kwargs={"noise": "perlin"})`` followed by
+    ``attach_noise_resets(model)``, or via ``make_model``. SAC collects through ``predict``: a
+    stochastic ``predict`` of ``n_envs`` rows without ``episode_start``, the first after a step
+    (or reset) of the training env, is its collection call and draws from the training
+    streams; every other ``predict`` (``evaluate_policy`` passes ``episode_start``) from the
+    evaluation streams. Parameters: those of ``NoisyPolicyMixin``.
     """
 
     def _use_noise_streams(self, streams: NoiseStreams) -> None:
         self.actor.action_dist = NoisySquashedDiagGaussianDistribution(streams.action_dim, streams)
 
-    def _attach(self, algorithm: BaseAlgorithm) -> None:
-        attach_noise_resets(algorithm, self.noise_streams)
-
-    def _collects(self, observation: Any) -> bool:
-        algorithm = self._builder()
-        if algorithm is None or observation is not algorithm._last_obs:
-            return False
-        self._check_resets_attached()
-        return True
-
-    def _check_resets_attached(self) -> None:
-        """Refuse to collect on a training env that does not restart the noise at episode ends."""
-        algorithm = self._builder()
-        env = None if algorithm is None else algorithm.env
-        if env is not None and not (
-            isinstance(env, NoiseResetVecEnv) and env.streams is self.noise_streams
-        ):
-            raise ValueError(
-                "the model's training env does not restart the noise at episode ends (it was "
-                "replaced, e.g. by model.set_env); call perlin_rl.sb3.attach_noise_resets(model)"
-            )
+    def _collects(self, episode_start: np.ndarray | None) -> bool:
+        # SAC's `_sample_action` calls `predict(obs, deterministic=False)` once per env step
+        # and passes no `episode_start`; `evaluate_policy` (so every `EvalCallback`) passes it.
+        streams = self.noise_streams
+        return episode_start is None and streams.restarts is not None and streams.step_pending
 
     def make_actor(self, features_extractor: Any = None) -> Actor:
         """SB3's actor; with ``std="softplus"`` its log-std head is a ``SoftplusStd``.

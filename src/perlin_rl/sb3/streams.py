@@ -5,12 +5,20 @@ Decides which process serves a sampling call, so evaluation never advances the t
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
 from perlin_rl.noise import NoiseProcess, check_exploration, make_noise
+
+MISSING_RESTARTS = (
+    "the noisy policy's training env does not restart its noise at episode ends; call "
+    "perlin_rl.sb3.attach_noise_resets(model) after building the model yourself "
+    "(PPO(NoisyActorCriticPolicy, env), SAC(NoisySACPolicy, env), PPO.load(path, env=env)) and "
+    "after model.set_env(env); make_model does it"
+)
 
 
 class NoiseStreams:
@@ -22,9 +30,10 @@ class NoiseStreams:
     observation, an ``EvalCallback`` on another VecEnv, a user's ``predict`` between two
     ``learn``) takes its eps from a separate process of the same kind, one per batch size,
     created on first use and seeded from ``seed`` and the batch size: evaluation explores like
-    training but never moves the training streams. The noisy policies bind the training
-    streams to the envs and restart them at their episode ends (``perlin_rl.sb3.policies``;
-    for SAC through ``perlin_rl.sb3.vec_env.NoiseResetVecEnv``).
+    training but never moves the training streams. The restart source, a
+    ``perlin_rl.sb3.vec_env.NoiseResetVecEnv`` in the training env (``attach_noise_resets``),
+    binds the training streams to the envs and restarts them at their episode ends; a training
+    sample asked for without one raises a ValueError naming that call.
 
     :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS``, or a process of shape
         ``(n_envs, action_dim)`` to use as the training stream
@@ -44,10 +53,14 @@ class NoiseStreams:
         self.action_dim = action_dim
         self.seed = seed
         self.collecting = False
-        # The observation the training VecEnv returned last: a ``predict`` on it is SAC's own
-        # collection call (set by ``NoiseResetVecEnv``).
-        self.training_obs: Any = None
-        self._started: np.ndarray | None = None
+        # Weak, so a policy never keeps a replaced training env (and its envs) alive.
+        self._restarts: weakref.ref[Any] | None = None
+        # Since the last gradient update: was noise drawn, did the restart source see a step.
+        self._drawn = False
+        self._stepped = False
+        # The training env stepped since the last training draw: SAC's next collection call
+        # (a ``predict`` without ``episode_start``) is due.
+        self.step_pending = False
         self._eval: dict[int, NoiseProcess] = {}
         self.training: NoiseProcess | None
         if isinstance(noise, NoiseProcess):
@@ -104,6 +117,7 @@ class NoiseStreams:
         :param batch_size: number of observations of the call
         :return: float32 standard-normal-marginal noise, one row per observation
         """
+        self._drawn = True
         return self.process_for(batch_size).sample()
 
     def reset_training(self, indices: Iterable[int] | None = None) -> None:
@@ -114,20 +128,45 @@ class NoiseStreams:
         if self.training is not None:
             self.training.reset(indices)
 
-    def restart_started(self, starts: np.ndarray) -> None:
-        """Restart the training streams of the envs whose episode starts, once per ``starts``.
+    def attach_restarts(self, source: Any, n_envs: int) -> None:
+        """Take ``source`` (a ``NoiseResetVecEnv`` of ``n_envs`` envs) as the restart source.
 
-        :param starts: shape ``(n_envs,)``, True for the envs that start an episode; the
-            on-policy algorithms keep a new such array each step (``_last_episode_starts``),
-            so the same array seen twice is applied once
+        :param source: the layer of the training env that restarts these streams
+        :param n_envs: its number of envs, one training stream each
         """
-        if starts is self._started:
-            return
-        self._started = starts
-        if self.training is None or self.training.shape[0] != starts.shape[0]:
-            self.bind(starts.shape[0])
-        if starts.any():
-            self.training.reset(np.flatnonzero(starts))
+        self.bind(n_envs)
+        self._restarts = weakref.ref(source)
+
+    @property
+    def restarts(self) -> Any:
+        """The restart source attached (a ``NoiseResetVecEnv``), or None."""
+        return None if self._restarts is None else self._restarts()
+
+    def check_restarts(self) -> None:
+        """Refuse a training sample while no restart source is attached.
+
+        :raises ValueError: naming the call that attaches one
+        """
+        if self.restarts is None:
+            raise ValueError(MISSING_RESTARTS)
+
+    def env_stepped(self) -> None:
+        """Note that the restart source stepped or reset the training env."""
+        self._stepped = True
+        self.step_pending = True
+
+    def check_update(self) -> None:
+        """At a gradient update: refuse if noise was drawn while the restart source saw no step.
+
+        That is a collection on a training env that does not restart the noise (no
+        ``attach_noise_resets`` after building the model by hand, or after ``set_env``).
+
+        :raises ValueError: naming the call that attaches one
+        """
+        drawn, stepped = self._drawn, self._stepped
+        self._drawn = self._stepped = False
+        if drawn and not stepped:
+            raise ValueError(MISSING_RESTARTS)
 
     def reset_for_call(self, batch_size: int, indices: Iterable[int]) -> None:
         """Restart, in the process that serves calls of ``batch_size``, the rows named.
@@ -145,6 +184,7 @@ class NoiseStreams:
             process of that batch size (created on first use)
         """
         if self.collecting and self.training is not None and batch_size == self.training.shape[0]:
+            self.step_pending = False
             return self.training
         process = self._eval.get(batch_size)
         if process is None:

@@ -21,6 +21,10 @@ N_TIMESTEPS = 1_000_000
 NOISY_POLICY = "perlin_rl.sb3.NoisyActorCriticPolicy"
 """The policy of every noise but gSDE, by the dotted name the Zoo imports."""
 
+NOISE_RESETS = "perlin_rl.sb3.AttachNoiseResets"
+"""The ``callback`` of every noisy entry: the Zoo builds the model itself, so this callback makes
+the one call (``attach_noise_resets``) that restarts each env's noise at its episode end."""
+
 FLATTEN = "gymnasium.wrappers.FlattenObservation"
 """The ``env_wrapper`` of every entry: Dict observations (mazes, DMC) flat for the MLP policy, as
 ``make_env`` flattens them; on a Box observation space it changes nothing."""
@@ -49,6 +53,7 @@ def zoo_entry(suite: str, noise: str = "perlin", n_timesteps: int = N_TIMESTEPS)
         algo_kwargs.update(use_sde=True, **own)
     else:
         policy = NOISY_POLICY
+        algo_kwargs["callback"] = NOISE_RESETS
         algo_kwargs["policy_kwargs"] = {
             **algo_kwargs["policy_kwargs"],
             "noise": noise,
