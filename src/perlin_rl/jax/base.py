@@ -12,6 +12,8 @@ from typing import Any, ClassVar
 import jax
 import jax.numpy as jnp
 
+from perlin_rl.noise.base import check_int_at_least
+
 LANES_AXIS = "lanes"
 """The axis name under which `perlin_rl.jax.ppo.train_many` vmaps its lanes."""
 
@@ -32,6 +34,15 @@ def any_across_lanes(flag: jax.Array) -> jax.Array:
         return local
 
 
+def check_n_envs(n_envs: object) -> int:
+    """Return `n_envs` as an int if it is an integer >= 1, else raise ValueError.
+
+    :param n_envs: the candidate number of envs of `JaxNoise.init`
+    :return: the number as an int
+    """
+    return check_int_at_least(n_envs, "n_envs", 1)
+
+
 @dataclass(frozen=True)
 class JaxNoise:
     """A noise of `n_dims` action dimensions; frozen and hashable, so jit can close over it.
@@ -41,6 +52,9 @@ class JaxNoise:
 
     kind: ClassVar[str]
     n_dims: int
+
+    def __post_init__(self) -> None:
+        check_int_at_least(self.n_dims, "n_dims", 1)
 
     def init(self, key: jax.Array, n_envs: int) -> Any:
         """Return the state of `n_envs` envs at the start of their first episode.

@@ -20,7 +20,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from perlin_rl.jax.base import JaxNoise, any_across_lanes
+from perlin_rl.jax.base import JaxNoise, any_across_lanes, check_n_envs
 from perlin_rl.noise.base import DEFAULT_RESTART, check_int_at_least, check_restart
 from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.colored import (
@@ -79,6 +79,7 @@ class ColoredNoise(JaxNoise):
     variance: str = DEFAULT_VARIANCE
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if not 0.0 <= self.beta < math.inf:
             raise ValueError(f"beta must be a finite number >= 0, got {self.beta!r}")
         check_int_at_least(self.seq_len, "seq_len", 2)
@@ -135,6 +136,7 @@ class ColoredNoise(JaxNoise):
 
     def init(self, key: jax.Array, n_envs: int) -> ColoredState:
         """Draw each env's first sequence and its spares; see `JaxNoise.init`."""
+        check_n_envs(n_envs)
         zero = jnp.zeros(n_envs, jnp.int32)
         drawn = self.sequences_of(key, zero, 1 + self.n_spares)
         return ColoredState(key, drawn[:, 0], zero, zero, drawn[:, 1:], zero + 1)

@@ -12,7 +12,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from perlin_rl.jax.base import JaxNoise
+from perlin_rl.jax.base import JaxNoise, check_n_envs
 from perlin_rl.noise.base import check_positive
 
 
@@ -41,11 +41,13 @@ class OUNoise(JaxNoise):
     dt: float = 1e-2
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         check_positive(self.theta, "theta")
         check_positive(self.dt, "dt")
 
     def init(self, key: jax.Array, n_envs: int) -> OUState:
         """Draw the start of every env from N(0, 1); see `JaxNoise.init`."""
+        check_n_envs(n_envs)
         key, draw = jax.random.split(key)
         return OUState(key, jax.random.normal(draw, (n_envs, self.n_dims)))
 

@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from perlin_rl.jax.base import JaxNoise
+from perlin_rl.jax.base import JaxNoise, check_n_envs
 from perlin_rl.jax.hashing import U64, random_u64
 from perlin_rl.jax.perlin import hashed_normal, line_values, normalizer_fn
 from perlin_rl.noise.base import DEFAULT_RESTART, check_int_at_least, check_restart
@@ -88,6 +88,7 @@ class SeededNoise(JaxNoise):
         :param key: a PRNG key
         :param n_envs: the number of envs
         """
+        check_n_envs(n_envs)
         key, draw = jax.random.split(key)
         return SeededState(
             key, random_u64(draw, (n_envs, self.n_seeds)), jnp.zeros(n_envs, jnp.int32)
@@ -161,6 +162,7 @@ class PerlinNoise(SeededNoise):
     lines: str = DEFAULT_LINES
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         check_k_speed(self.k_speed)
         check_normalize(self.normalize)
         line_fraction(self.k_offset)

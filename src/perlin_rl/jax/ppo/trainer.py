@@ -32,6 +32,7 @@ from perlin_rl.jax.ppo.gsde import GSDEPPO, GSDEMatrices
 from perlin_rl.jax.registry import NoiseSwitch, make_jax_noise
 from perlin_rl.metrics.smoothness import jerk_order
 from perlin_rl.noise import GSDE, check_exploration
+from perlin_rl.noise.base import check_int_at_least
 from perlin_rl.noise.registry import DEFAULT_SDE_SAMPLE_FREQ
 from perlin_rl.policy_std import check_std
 
@@ -217,6 +218,18 @@ def lane_width(n_noises: int, n_lanes: int, max_lanes: int) -> int:
     return width
 
 
+def check_seeds(seeds: object) -> tuple[int, ...]:
+    """Return `seeds` as a tuple of ints if it is a non-empty sequence of integers >= 0.
+
+    :param seeds: the candidate seeds of `train_many`
+    :return: the seeds
+    :raises ValueError: naming the bad value, in the numpy core's wording for one seed
+    """
+    if isinstance(seeds, str) or not isinstance(seeds, Sequence) or len(seeds) == 0:
+        raise ValueError(f"seeds must be a non-empty sequence of integers >= 0, got {seeds!r}")
+    return tuple(check_int_at_least(seed, "seed", 0) for seed in seeds)
+
+
 def train_many(
     env_id: str,
     noises: Sequence[str],
@@ -250,6 +263,8 @@ def train_many(
     :param kwargs: further arguments of `build_algorithm`
     :return: the evaluations of every lane, and the compile and run times
     """
+    check_seeds(seeds)
+    check_int_at_least(timesteps, "timesteps", 1)
     algo, settings = build_algorithm(env_id, noises, timesteps, eval_every, **kwargs)
     lanes = [(n, s) for s in range(len(seeds)) for n in range(len(noises))]
     seed_keys = np.stack([np.asarray(jax.random.key_data(jax.random.key(int(s)))) for s in seeds])
