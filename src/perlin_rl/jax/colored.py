@@ -13,7 +13,7 @@ rest of a PPO step).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import jax
@@ -180,30 +180,33 @@ class ColoredNoise(JaxNoise):
 
 
 @dataclass(frozen=True)
-class PinkNoise(ColoredNoise):
-    """Pink noise, beta = 1: the colored-noise baseline of the paper.
+class FixedBetaNoise(ColoredNoise):
+    """Colored noise whose exponent is its kind's, not a parameter (``beta`` is not an argument).
 
     :param n_dims: the number of action dimensions
-    :param beta: fixed at 1
     :param seq_len: the sequence length; set it to the episode horizon
     :param restart: "episode" or "never" (see ColoredNoise)
     :param variance: "unit" or "colorednoise" (see ColoredNoise)
     """
-
-    kind = "pink"
-    beta: float = 1.0
 
 
 @dataclass(frozen=True)
-class HalfBetaNoise(ColoredNoise):
+class PinkNoise(FixedBetaNoise):
+    """Pink noise, beta = 1: the colored-noise baseline of the paper.
+
+    Parameters: those of ``FixedBetaNoise``.
+    """
+
+    kind = "pink"
+    beta: float = field(default=1.0, init=False)
+
+
+@dataclass(frozen=True)
+class HalfBetaNoise(FixedBetaNoise):
     """Colored noise with beta = 0.5, between white and pink.
 
-    :param n_dims: the number of action dimensions
-    :param beta: fixed at 0.5
-    :param seq_len: the sequence length; set it to the episode horizon
-    :param restart: "episode" or "never" (see ColoredNoise)
-    :param variance: "unit" or "colorednoise" (see ColoredNoise)
+    Parameters: those of ``FixedBetaNoise``.
     """
 
     kind = "halfbeta"
-    beta: float = 0.5
+    beta: float = field(default=0.5, init=False)

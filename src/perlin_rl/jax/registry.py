@@ -17,9 +17,10 @@ from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.jax.ou import OUNoise
 from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
-from perlin_rl.noise.registry import GSDE, _check_names
+from perlin_rl.noise.kinds import NOISE_KINDS, NUMPY_ONLY
+from perlin_rl.noise.registry import GSDE, check_param_names
 
-_CLASSES: dict[str, type[JaxNoise]] = {
+_BY_KIND: dict[str, type[JaxNoise]] = {
     cls.kind: cls
     for cls in (
         WhiteNoise,
@@ -33,8 +34,12 @@ _CLASSES: dict[str, type[JaxNoise]] = {
     )
 }
 
+# The kinds table (`noise/kinds.py`) decides the names and their order; numpy-only kinds aside.
+_CLASSES: dict[str, type[JaxNoise]] = {
+    kind: _BY_KIND[kind] for kind in NOISE_KINDS if kind not in NUMPY_ONLY
+}
 JAX_NOISE_KINDS: tuple[str, ...] = tuple(_CLASSES)
-"""The noise kinds of `make_jax_noise`."""
+"""The noise kinds of `make_jax_noise`: those of the kinds table that are not numpy-only."""
 JAX_EXPLORATIONS: tuple[str, ...] = (*JAX_NOISE_KINDS, GSDE)
 """Every exploration the many-seed PPO trains: the noise kinds, then gSDE."""
 
@@ -47,7 +52,7 @@ def make_jax_noise(kind: str, n_dims: int, **kwargs: Any) -> JaxNoise:
     :param kwargs: the parameters of that kind (see `perlin_rl.noise.noise_params(kind)`)
     :return: the noise
     """
-    _check_names(kind, kwargs, JAX_NOISE_KINDS)
+    check_param_names(kind, kwargs, JAX_NOISE_KINDS)
     return _CLASSES[kind](n_dims, **kwargs)
 
 

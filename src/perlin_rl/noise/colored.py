@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from numbers import Real
-from typing import Any
+from typing import Any, ClassVar
 
 import colorednoise
 import numpy as np
@@ -174,57 +174,49 @@ class ColoredNoise(NoiseProcess):
         self._after_steps_change()
 
 
-class PinkNoise(ColoredNoise):
-    """Pink noise, 1/f (beta = 1): the colored-noise baseline of the paper.
+class FixedBetaNoise(ColoredNoise):
+    """Colored noise whose exponent is its kind's (``fixed_beta``), not a parameter.
 
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator (None = fresh entropy)
     :param seq_len: the sequence length (>= 2); set it to the episode horizon
     :param restart: "episode" or "never" (see ColoredNoise)
     :param variance: "unit" or "colorednoise" (see ColoredNoise)
+    """
+
+    fixed_beta: ClassVar[float]
+
+    def __init__(
+        self,
+        shape: int | tuple[int, ...],
+        seed: int | None = None,
+        seq_len: int = DEFAULT_SEQ_LEN,
+        restart: str = DEFAULT_RESTART,
+        variance: str = DEFAULT_VARIANCE,
+    ) -> None:
+        super().__init__(shape, seed, self.fixed_beta, seq_len, restart, variance)
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this process with `make_noise`."""
+        return self._sequence_params()
+
+
+class PinkNoise(FixedBetaNoise):
+    """Pink noise, 1/f (beta = 1): the colored-noise baseline of the paper.
+
+    Parameters: those of ``FixedBetaNoise``.
     """
 
     kind = "pink"
-
-    def __init__(
-        self,
-        shape: int | tuple[int, ...],
-        seed: int | None = None,
-        seq_len: int = DEFAULT_SEQ_LEN,
-        restart: str = DEFAULT_RESTART,
-        variance: str = DEFAULT_VARIANCE,
-    ) -> None:
-        super().__init__(shape, seed, 1.0, seq_len, restart, variance)
-
-    @property
-    def params(self) -> dict[str, Any]:
-        """The keyword arguments that rebuild this process with `make_noise`."""
-        return self._sequence_params()
+    fixed_beta = 1.0
 
 
-class HalfBetaNoise(ColoredNoise):
+class HalfBetaNoise(FixedBetaNoise):
     """Colored noise with beta = 0.5, between white and pink.
 
-    :param shape: an int or a tuple of positive ints, env axis first
-    :param seed: seed of the numpy Generator (None = fresh entropy)
-    :param seq_len: the sequence length (>= 2); set it to the episode horizon
-    :param restart: "episode" or "never" (see ColoredNoise)
-    :param variance: "unit" or "colorednoise" (see ColoredNoise)
+    Parameters: those of ``FixedBetaNoise``.
     """
 
     kind = "halfbeta"
-
-    def __init__(
-        self,
-        shape: int | tuple[int, ...],
-        seed: int | None = None,
-        seq_len: int = DEFAULT_SEQ_LEN,
-        restart: str = DEFAULT_RESTART,
-        variance: str = DEFAULT_VARIANCE,
-    ) -> None:
-        super().__init__(shape, seed, 0.5, seq_len, restart, variance)
-
-    @property
-    def params(self) -> dict[str, Any]:
-        """The keyword arguments that rebuild this process with `make_noise`."""
-        return self._sequence_params()
+    fixed_beta = 0.5

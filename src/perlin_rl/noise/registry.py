@@ -14,11 +14,12 @@ from perlin_rl.noise.base import NoiseProcess
 from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.colored import ColoredNoise, HalfBetaNoise, PinkNoise
 from perlin_rl.noise.compositions import DirtyPerlinNoise, HarmonicPerlinNoise
+from perlin_rl.noise.kinds import NOISE_KINDS
 from perlin_rl.noise.ou import OUNoise
 from perlin_rl.noise.perlin_process import PerlinNoise
 from perlin_rl.noise.white import WhiteNoise
 
-_CLASSES: dict[str, type[NoiseProcess]] = {
+_BY_KIND: dict[str, type[NoiseProcess]] = {
     cls.kind: cls
     for cls in (
         WhiteNoise,
@@ -31,8 +32,8 @@ _CLASSES: dict[str, type[NoiseProcess]] = {
         OUNoise,
     )
 }
-
-NOISE_KINDS: tuple[str, ...] = tuple(_CLASSES)
+# In the order of the kinds table (`noise/kinds.py`), the one list of names.
+_CLASSES: dict[str, type[NoiseProcess]] = {kind: _BY_KIND[kind] for kind in NOISE_KINDS}
 GSDE = "gsde"
 """SB3's generalised state-dependent exploration: not a noise process, an exploration kind."""
 GSDE_PARAMS: tuple[str, ...] = ("sde_sample_freq",)
@@ -76,7 +77,7 @@ def check_exploration(
     :param noise_only: refuse gSDE, which no noise process implements
     :raises ValueError: naming the bad kind, parameter or value and the allowed ones
     """
-    _check_names(kind, kwargs or {}, NOISE_KINDS if noise_only else EXPLORATIONS)
+    check_param_names(kind, kwargs or {}, NOISE_KINDS if noise_only else EXPLORATIONS)
     if kind == GSDE:
         freq = (kwargs or {}).get("sde_sample_freq", DEFAULT_SDE_SAMPLE_FREQ)
         if isinstance(freq, bool) or not isinstance(freq, int):
@@ -92,7 +93,14 @@ def _check_kind(kind: str, kinds: tuple[str, ...]) -> None:
     check_choice("noise", kind, kinds)
 
 
-def _check_names(kind: str, kwargs: Mapping[str, Any], kinds: tuple[str, ...]) -> None:
+def check_param_names(kind: str, kwargs: Mapping[str, Any], kinds: tuple[str, ...]) -> None:
+    """Check that ``kind`` is one of ``kinds`` and takes every keyword of ``kwargs``.
+
+    :param kind: the kind asked for
+    :param kwargs: its keyword parameters
+    :param kinds: the kinds the caller builds (the JAX registry passes its own)
+    :raises ValueError: naming the bad kind or parameter, "choose one of: ..." the allowed
+    """
     _check_kind(kind, kinds)
     allowed = exploration_params(kind)
     unknown = [name for name in kwargs if name not in allowed]
@@ -116,5 +124,5 @@ def make_noise(
     :param kwargs: the parameters of that kind (see `noise_params(kind)`)
     :return: the process; `make_noise(p.kind, p.shape, seed, **p.params)` rebuilds it
     """
-    _check_names(kind, kwargs, NOISE_KINDS)
+    check_param_names(kind, kwargs, NOISE_KINDS)
     return _CLASSES[kind](shape, seed, **kwargs)
