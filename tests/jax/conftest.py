@@ -5,7 +5,7 @@ import jax
 import pytest
 
 from perlin_rl.jax import make_jax_noise
-from perlin_rl.jax.seeded import state_of_process
+from perlin_rl.jax.block import state_of_process
 from perlin_rl.noise import make_noise
 
 

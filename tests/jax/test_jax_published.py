@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from perlin_rl.jax import U64, make_jax_noise
+from perlin_rl.jax.block import SeededState
 from perlin_rl.jax.perlin import MAX_EXACT_STEP, line_position, line_values
 from perlin_rl.jax.registry import _CLASSES
-from perlin_rl.jax.seeded import SeededState
 from perlin_rl.noise import make_noise
 from perlin_rl.noise.colored import colorednoise_variance
 from perlin_rl.noise.lines import line_values as numpy_line_values

@@ -7,10 +7,12 @@ The optional extra `perlin-rl[jax]`; nothing else in the package imports it.
 
 from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
+from perlin_rl.jax.compositions import DirtyPerlinNoise, HarmonicPerlinNoise
 from perlin_rl.jax.hashing import U64
 from perlin_rl.jax.ou import OUNoise
+from perlin_rl.jax.perlin_process import PerlinNoise
 from perlin_rl.jax.registry import JAX_EXPLORATIONS, JAX_NOISE_KINDS, NoiseSwitch, make_jax_noise
-from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
+from perlin_rl.jax.white import WhiteNoise
 
 __all__ = [
     "JAX_EXPLORATIONS",

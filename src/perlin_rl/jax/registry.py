@@ -15,8 +15,10 @@ import jax.numpy as jnp
 
 from perlin_rl.jax.base import JaxNoise
 from perlin_rl.jax.colored import ColoredNoise, HalfBetaNoise, PinkNoise
+from perlin_rl.jax.compositions import DirtyPerlinNoise, HarmonicPerlinNoise
 from perlin_rl.jax.ou import OUNoise
-from perlin_rl.jax.seeded import DirtyPerlinNoise, HarmonicPerlinNoise, PerlinNoise, WhiteNoise
+from perlin_rl.jax.perlin_process import PerlinNoise
+from perlin_rl.jax.white import WhiteNoise
 from perlin_rl.noise.kinds import NOISE_KINDS, NUMPY_ONLY
 from perlin_rl.noise.registry import GSDE, check_param_names
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from perlin_rl.jax import make_jax_noise
+from perlin_rl.jax.block import state_of_process
 from perlin_rl.jax.perlin import line_position
-from perlin_rl.jax.seeded import state_of_process
 
 KINDS = [
     ("perlin", {"k_speed": 0.33}),
