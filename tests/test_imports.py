@@ -71,7 +71,7 @@ BLOCK = "import sys\nsys.modules[{name!r}] = None\n"
     ("blocked", "statement", "extra"),
     [
         ("torch", "import perlin_rl.sb3", "sb3"),
-        ("stable_baselines3", "import perlin_rl.envs", "sb3"),
+        ("stable_baselines3", "from perlin_rl.envs import make_env", "sb3"),
         ("rliable", "from perlin_rl.metrics import iqm", "experiments"),
         ("yaml", "import perlin_rl.experiments.config", "experiments"),
     ],

@@ -9,8 +9,6 @@ import math
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
-from torch import nn
-
 from perlin_rl.envs.suites import BASE, SUITE_SPECS
 from perlin_rl.noise.perlin_process import DEFAULT_K_SPEED
 
@@ -43,6 +41,13 @@ class PresetTable:
     :param max_grad_norm: gradient norm clip.
     :param initial_std: the policy's initial standard deviation.
     :param k_speed: Perlin's speed (the Perlin column's; tables 2-3 print it in every column).
+    :param ent_coef: entropy coefficient.
+    :param norm_obs: VecNormalize of the observations.
+    :param norm_reward: VecNormalize of the rewards.
+    :param ortho_init: orthogonal initialisation of the networks (SB3's default).
+    :param vf_coef: value-loss coefficient (SB3's default; the tables print none).
+    :param hidden: hidden layer widths of actor and critic, each its own MLP.
+    :param activation: the hidden layers' activation, a name of ``ACTIVATIONS``.
     """
 
     total_samples: int
@@ -60,6 +65,13 @@ class PresetTable:
     norm_obs: bool = True
     norm_reward: bool = True
     ortho_init: bool = True
+    vf_coef: float = 0.5
+    hidden: tuple[int, ...] = (64, 64)
+    activation: str = "tanh"
+
+
+ACTIVATIONS: dict[str, str] = {"tanh": "Tanh", "relu": "ReLU"}
+"""Activation names of the tables, with the ``torch.nn`` class each one is for SB3."""
 
 
 TABLES: dict[str, PresetTable] = {
@@ -125,6 +137,52 @@ def table(suite: str) -> PresetTable:
     raise ValueError(f"unknown suite '{suite}'; choose one of: {known}")
 
 
+def ppo_hyperparams(
+    suite: str,
+    noise: str = "perlin",
+    n_envs: int | None = None,
+    samples: SampleReading = DEFAULT_SAMPLE_READING,
+) -> dict[str, Any]:
+    """Return the suite's appendix C PPO hyper-parameters as plain data, for any engine.
+
+    Numbers, tuples and names only (``activation`` "tanh", ``clip_range`` None for Meta-World's
+    schedule, ``n_steps`` per env under the reading ``samples``); :func:`preset` translates
+    them to SB3's keyword arguments, ``perlin_rl.jax.ppo.trainer.ppo_settings`` to the JAX
+    trainer's settings. Arguments and errors: those of :func:`preset`.
+    """
+    tab = table(suite)
+    if samples not in SAMPLE_READINGS:
+        raise ValueError(
+            f"unknown samples reading {samples!r}; choose one of: {', '.join(SAMPLE_READINGS)}"
+        )
+    envs = tab.n_envs if n_envs is None else n_envs
+    if envs < 1 or (samples == "total" and tab.total_samples % envs):
+        raise ValueError(
+            f"n_envs={envs} must be a positive divisor of the {tab.total_samples} samples per "
+            "rollout of the table"
+        )
+    hyperparams: dict[str, Any] = {
+        "n_envs": envs,
+        "n_steps": tab.total_samples // envs if samples == "total" else tab.total_samples,
+        "batch_size": tab.batch_size,
+        "n_epochs": tab.n_epochs,
+        "learning_rate": tab.learning_rate,
+        "gae_lambda": tab.gae_lambda,
+        "gamma": tab.gamma,
+        "clip_range": tab.clip_range,
+        "ent_coef": tab.ent_coef,
+        "vf_coef": tab.vf_coef,
+        "max_grad_norm": tab.max_grad_norm,
+        "hidden": tab.hidden,
+        "activation": tab.activation,
+        "log_std_init": math.log(tab.initial_std),
+        "ortho_init": tab.ortho_init,
+    }
+    if noise == "gsde" and tab is TABLES["base"]:
+        hyperparams.update(_GSDE_BASE)
+    return hyperparams
+
+
 def preset(
     suite: str,
     noise: str = "perlin",
@@ -132,6 +190,9 @@ def preset(
     samples: SampleReading = DEFAULT_SAMPLE_READING,
 ) -> dict[str, Any]:
     """Return the suite's appendix C hyper-parameters as SB3 2.9 ``PPO`` keyword arguments.
+
+    The SB3 translation of :func:`ppo_hyperparams`: every field, the activation as its
+    ``torch.nn`` class (torch is imported here, not when the presets are).
 
     The tables' "number samples (n_steps)" has two readings, chosen by ``samples``:
 
@@ -158,38 +219,28 @@ def preset(
     :raises ValueError: an unknown suite or reading, or (under ``"total"``) ``n_envs``
         not dividing the total.
     """
-    tab = table(suite)
-    if samples not in SAMPLE_READINGS:
-        raise ValueError(
-            f"unknown samples reading {samples!r}; choose one of: {', '.join(SAMPLE_READINGS)}"
-        )
-    envs = tab.n_envs if n_envs is None else n_envs
-    if envs < 1 or (samples == "total" and tab.total_samples % envs):
-        raise ValueError(
-            f"n_envs={envs} must be a positive divisor of the {tab.total_samples} samples per "
-            "rollout of the table"
-        )
-    n_steps = tab.total_samples // envs if samples == "total" else tab.total_samples
-    kwargs: dict[str, Any] = {
-        "n_steps": n_steps,
-        "batch_size": tab.batch_size,
-        "n_epochs": tab.n_epochs,
-        "learning_rate": tab.learning_rate,
-        "gae_lambda": tab.gae_lambda,
-        "gamma": tab.gamma,
-        "clip_range": MetaWorldClipSchedule() if tab.clip_range is None else tab.clip_range,
-        "ent_coef": tab.ent_coef,
-        "max_grad_norm": tab.max_grad_norm,
+    from torch import nn
+
+    hp = ppo_hyperparams(suite, noise, n_envs, samples)
+    hidden = list(hp["hidden"])
+    return {
+        "n_steps": hp["n_steps"],
+        "batch_size": hp["batch_size"],
+        "n_epochs": hp["n_epochs"],
+        "learning_rate": hp["learning_rate"],
+        "gae_lambda": hp["gae_lambda"],
+        "gamma": hp["gamma"],
+        "clip_range": MetaWorldClipSchedule() if hp["clip_range"] is None else hp["clip_range"],
+        "ent_coef": hp["ent_coef"],
+        "vf_coef": hp["vf_coef"],
+        "max_grad_norm": hp["max_grad_norm"],
         "policy_kwargs": {
-            "net_arch": {"pi": [64, 64], "vf": [64, 64]},
-            "activation_fn": nn.Tanh,
-            "log_std_init": math.log(tab.initial_std),
-            "ortho_init": tab.ortho_init,
+            "net_arch": {"pi": hidden, "vf": list(hidden)},
+            "activation_fn": getattr(nn, ACTIVATIONS[hp["activation"]]),
+            "log_std_init": hp["log_std_init"],
+            "ortho_init": hp["ortho_init"],
         },
     }
-    if noise == "gsde" and tab is TABLES["base"]:
-        kwargs.update(_GSDE_BASE)
-    return kwargs
 
 
 def noise_kwargs(suite: str, noise: str = "perlin") -> dict[str, Any]:

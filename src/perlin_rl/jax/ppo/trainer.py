@@ -20,7 +20,7 @@ from perlin_rl.envs.presets import (
     DEFAULT_SAMPLE_READING,
     SampleReading,
     noise_kwargs,
-    preset,
+    ppo_hyperparams,
     table,
 )
 from perlin_rl.envs.suites import actions_are
@@ -43,7 +43,11 @@ def ppo_settings(
     n_envs: int | None = None,
     noise: str = "perlin",
 ) -> dict[str, Any]:
-    """Return appendix C's PPO hyper-parameters as NoisyPPO settings (`preset` is their home).
+    """Return appendix C's PPO hyper-parameters as NoisyPPO settings: the JAX translation.
+
+    Every field of `perlin_rl.envs.presets.ppo_hyperparams` (their one home) is carried or,
+    where the trainer has no such option (another activation, no orthogonal init, a clip
+    schedule), refused.
 
     :param suite: a suite or table name, as `perlin_rl.envs.preset` takes
     :param samples: the reading of "number samples (n_steps)": "total" or "per_env"
@@ -51,28 +55,32 @@ def ppo_settings(
     :param noise: the table's column: "gsde" has its own (table 1: 20 epochs, batch 2048),
         every other noise the shared one
     """
-    kwargs = preset(suite, noise, n_envs=n_envs, samples=samples)
+    hp = ppo_hyperparams(suite, noise, n_envs=n_envs, samples=samples)
     tab = table(suite)
-    envs = tab.n_envs if n_envs is None else n_envs
-    if kwargs["clip_range"] is not None and not isinstance(kwargs["clip_range"], float):
+    if hp["clip_range"] is None:
         raise ValueError(f"suite {suite!r} has a clip schedule; choose one of: base, pybullet")
-    policy = kwargs["policy_kwargs"]
+    # The flax networks are SB3's MlpPolicy: tanh layers, orthogonal init.
+    if hp["activation"] != "tanh" or not hp["ortho_init"]:
+        raise ValueError(
+            f"suite {suite!r} asks for activation {hp['activation']!r} and ortho_init "
+            f"{hp['ortho_init']}; the JAX trainer has tanh with orthogonal init only"
+        )
     return {
-        "num_envs": envs,
-        "num_steps": kwargs["n_steps"],
-        "num_minibatches": kwargs["n_steps"] * envs // kwargs["batch_size"],
-        "num_epochs": kwargs["n_epochs"],
-        "learning_rate": kwargs["learning_rate"],
-        "gamma": kwargs["gamma"],
-        "gae_lambda": kwargs["gae_lambda"],
-        "clip_eps": kwargs["clip_range"],
-        "ent_coef": kwargs["ent_coef"],
-        "vf_coef": 0.5,
-        "max_grad_norm": kwargs["max_grad_norm"],
+        "num_envs": hp["n_envs"],
+        "num_steps": hp["n_steps"],
+        "num_minibatches": hp["n_steps"] * hp["n_envs"] // hp["batch_size"],
+        "num_epochs": hp["n_epochs"],
+        "learning_rate": hp["learning_rate"],
+        "gamma": hp["gamma"],
+        "gae_lambda": hp["gae_lambda"],
+        "clip_eps": hp["clip_range"],
+        "ent_coef": hp["ent_coef"],
+        "vf_coef": hp["vf_coef"],
+        "max_grad_norm": hp["max_grad_norm"],
         "norm_obs": tab.norm_obs,
         "norm_reward": tab.norm_reward,
-        "hidden": tuple(policy["net_arch"]["pi"]),
-        "log_std_init": policy["log_std_init"],
+        "hidden": tuple(hp["hidden"]),
+        "log_std_init": hp["log_std_init"],
     }
 
 
