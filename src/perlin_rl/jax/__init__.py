@@ -2,7 +2,8 @@
 
 The PPO also has SB3's gSDE, as a program of its own (`perlin_rl.jax.ppo.gsde`).
 
-The optional extra `perlin-rl[jax]`; nothing else in the package imports it.
+The noises need the extra `perlin-rl[jax]` (jax only), the PPO `perlin-rl[jax-trainer]`; nothing
+else in the package imports them.
 """
 
 from perlin_rl.jax.base import JaxNoise
