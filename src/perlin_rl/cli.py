@@ -216,8 +216,8 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
         "--backend",
         default="local",
         help="local (process pool, default), ray, or jax (each env's seeds and noises vmapped "
-        "in one program, on one XLA device per core; needs perlin-rl[jax]); a backend refuses "
-        "the options it does not take",
+        "in one program, on one XLA device per core; needs perlin-rl[jax-trainer]); a backend "
+        "refuses the options it does not take",
     )
     parser.add_argument("--workers", type=int, help="runs at once (local, ray; default: CPU count)")
     parser.add_argument(

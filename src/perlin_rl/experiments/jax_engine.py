@@ -115,7 +115,7 @@ def check_jax_sweep(config: SweepConfig) -> None:
         import perlin_rl.jax.ppo.trainer  # noqa: F401
     except ModuleNotFoundError as error:
         raise ValueError(
-            f"the jax engine needs perlin-rl[jax] ({error}); install it, or choose one of: "
+            f"the jax engine needs perlin-rl[jax-trainer] ({error}); install it, or choose one of: "
             "local, ray"
         ) from None
     from perlin_rl.jax import JAX_EXPLORATIONS

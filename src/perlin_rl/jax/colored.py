@@ -13,14 +13,14 @@ rest of a PPO step).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from perlin_rl.jax.base import JaxNoise, any_across_lanes
+from perlin_rl.jax.base import JaxNoise, any_across_lanes, check_n_envs
 from perlin_rl.noise.base import DEFAULT_RESTART, check_int_at_least, check_restart
 from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.colored import (
@@ -79,6 +79,7 @@ class ColoredNoise(JaxNoise):
     variance: str = DEFAULT_VARIANCE
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if not 0.0 <= self.beta < math.inf:
             raise ValueError(f"beta must be a finite number >= 0, got {self.beta!r}")
         check_int_at_least(self.seq_len, "seq_len", 2)
@@ -135,6 +136,7 @@ class ColoredNoise(JaxNoise):
 
     def init(self, key: jax.Array, n_envs: int) -> ColoredState:
         """Draw each env's first sequence and its spares; see `JaxNoise.init`."""
+        check_n_envs(n_envs)
         zero = jnp.zeros(n_envs, jnp.int32)
         drawn = self.sequences_of(key, zero, 1 + self.n_spares)
         return ColoredState(key, drawn[:, 0], zero, zero, drawn[:, 1:], zero + 1)
@@ -178,30 +180,33 @@ class ColoredNoise(JaxNoise):
 
 
 @dataclass(frozen=True)
-class PinkNoise(ColoredNoise):
-    """Pink noise, beta = 1: the colored-noise baseline of the paper.
+class FixedBetaNoise(ColoredNoise):
+    """Colored noise whose exponent is its kind's, not a parameter (``beta`` is not an argument).
 
     :param n_dims: the number of action dimensions
-    :param beta: fixed at 1
     :param seq_len: the sequence length; set it to the episode horizon
     :param restart: "episode" or "never" (see ColoredNoise)
     :param variance: "unit" or "colorednoise" (see ColoredNoise)
     """
-
-    kind = "pink"
-    beta: float = 1.0
 
 
 @dataclass(frozen=True)
-class HalfBetaNoise(ColoredNoise):
+class PinkNoise(FixedBetaNoise):
+    """Pink noise, beta = 1: the colored-noise baseline of the paper.
+
+    Parameters: those of ``FixedBetaNoise``.
+    """
+
+    kind = "pink"
+    beta: float = field(default=1.0, init=False)
+
+
+@dataclass(frozen=True)
+class HalfBetaNoise(FixedBetaNoise):
     """Colored noise with beta = 0.5, between white and pink.
 
-    :param n_dims: the number of action dimensions
-    :param beta: fixed at 0.5
-    :param seq_len: the sequence length; set it to the episode horizon
-    :param restart: "episode" or "never" (see ColoredNoise)
-    :param variance: "unit" or "colorednoise" (see ColoredNoise)
+    Parameters: those of ``FixedBetaNoise``.
     """
 
     kind = "halfbeta"
-    beta: float = 0.5
+    beta: float = field(default=0.5, init=False)
