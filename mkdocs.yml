@@ -63,6 +63,7 @@ nav:
       - Environments and presets: envs.md
       - Sweeps and reports: harness.md
       - JAX noises and the many-seed trainer: jax.md
+      - Architecture: architecture.md
   - Examples: examples.md
   - Results:
       - What we reproduced: results.md

@@ -290,3 +290,37 @@ def test_the_modules_of_the_package_import_each_other_without_a_cycle():
 
     cycles = [c for m in sorted(edges) if m not in state and (c := cycle_from(m, []))]
     assert cycles == []
+
+
+# docs/architecture.md's layers: a package imports only packages of a lower layer (helpers of
+# layer 0 are shared by all); sb3, sbx and jax never import each other.
+LAYERS = {
+    "perlin_rl.noise": 1,
+    "perlin_rl.metrics": 2,
+    "perlin_rl.policy_std": 2,
+    "perlin_rl.envs": 3,
+    "perlin_rl.sb3": 4,
+    "perlin_rl.sbx": 4,
+    "perlin_rl.jax": 4,
+    "perlin_rl.zoo": 5,
+    "perlin_rl.experiments": 6,
+    "perlin_rl.cli": 7,
+}
+
+
+def _layer(module: str) -> tuple[str, int]:
+    for package, layer in LAYERS.items():
+        if module == package or module.startswith(package + "."):
+            return package, layer
+    return "perlin_rl", 0
+
+
+def test_no_package_imports_one_of_its_layer_or_above():
+    wrong = []
+    for module, pairs in _imports_of_the_package().items():
+        package, layer = _layer(module)
+        for source, _ in pairs:
+            target, target_layer = _layer(source)
+            if target != package and target_layer >= max(layer, 1):
+                wrong.append(f"{module} imports {source}")
+    assert wrong == []
