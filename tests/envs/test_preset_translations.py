@@ -7,7 +7,7 @@ import pytest
 from torch import nn
 
 from perlin_rl.envs import SUITE_SPECS, TABLES, preset
-from perlin_rl.envs.presets import ACTIVATIONS, ppo_hyperparams
+from perlin_rl.envs.presets import ACTIVATIONS, SB3_VF_COEF, ppo_hyperparams
 
 SUITES = sorted({*TABLES, *SUITE_SPECS})
 
@@ -39,7 +39,7 @@ def test_the_sb3_and_jax_translations_agree_on_every_field(suite: str, noise: st
     assert (policy["log_std_init"], policy["ortho_init"]) == (hp["log_std_init"], hp["ortho_init"])
     same = ("n_steps", "batch_size", "n_epochs", "learning_rate", "gae_lambda", "gamma")
     assert {k: sb3[k] for k in same} == {k: hp[k] for k in same}
-    assert (sb3["ent_coef"], sb3["vf_coef"], sb3["max_grad_norm"]) == (
+    assert (sb3["ent_coef"], sb3.get("vf_coef", SB3_VF_COEF), sb3["max_grad_norm"]) == (
         hp["ent_coef"],
         hp["vf_coef"],
         hp["max_grad_norm"],
@@ -58,9 +58,9 @@ def test_the_sb3_and_jax_translations_agree_on_every_field(suite: str, noise: st
         ("gamma", "gamma"),
         ("gae_lambda", "gae_lambda"),
         ("ent_coef", "ent_coef"),
-        ("vf_coef", "vf_coef"),
         ("max_grad_norm", "max_grad_norm"),
     ]:
         assert sb3[sb3_key] == jax[jax_key]
+    assert sb3.get("vf_coef", SB3_VF_COEF) == jax["vf_coef"]
     assert jax["hidden"] == tuple(policy["net_arch"]["pi"])
     assert jax["log_std_init"] == policy["log_std_init"]

@@ -183,6 +183,10 @@ def ppo_hyperparams(
     return hyperparams
 
 
+SB3_VF_COEF = 0.5
+"""SB3 2.9 PPO's default value-loss coefficient (what `preset` leaves out when a table has it)."""
+
+
 def preset(
     suite: str,
     noise: str = "perlin",
@@ -223,7 +227,7 @@ def preset(
 
     hp = ppo_hyperparams(suite, noise, n_envs, samples)
     hidden = list(hp["hidden"])
-    return {
+    kwargs: dict[str, Any] = {
         "n_steps": hp["n_steps"],
         "batch_size": hp["batch_size"],
         "n_epochs": hp["n_epochs"],
@@ -232,7 +236,6 @@ def preset(
         "gamma": hp["gamma"],
         "clip_range": MetaWorldClipSchedule() if hp["clip_range"] is None else hp["clip_range"],
         "ent_coef": hp["ent_coef"],
-        "vf_coef": hp["vf_coef"],
         "max_grad_norm": hp["max_grad_norm"],
         "policy_kwargs": {
             "net_arch": {"pi": hidden, "vf": list(hidden)},
@@ -241,6 +244,11 @@ def preset(
             "ortho_init": hp["ortho_init"],
         },
     }
+    # Every table's value-loss coefficient is SB3's own default: left to SB3, as before the
+    # field was carried, so that every stored run's resolved config (and hash) stays the same.
+    if hp["vf_coef"] != SB3_VF_COEF:
+        kwargs["vf_coef"] = hp["vf_coef"]
+    return kwargs
 
 
 def noise_kwargs(suite: str, noise: str = "perlin") -> dict[str, Any]:
