@@ -15,6 +15,7 @@ from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.common.vec_env import VecEnv
 
 from perlin_rl.noise import GSDE, NoiseProcess, check_exploration, make_noise
+from perlin_rl.noise.action_noise import DEFAULT_SIGMA
 from perlin_rl.noise.choices import check_choice
 from perlin_rl.noise.registry import DEFAULT_SDE_SAMPLE_FREQ
 from perlin_rl.sb3.action_noise import ProcessActionNoise
@@ -31,8 +32,6 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {
 }
 ON_POLICY = ("PPO", "A2C", "TRPO")
 ACTION_NOISE = ("TD3", "DDPG")
-# SB3 zoo's usual exploration std for TD3/DDPG, in the scaled action space [-1, 1].
-DEFAULT_SIGMA = 0.1
 
 
 def make_model(

@@ -20,6 +20,7 @@ from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.type_aliases import Schedule
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
+from perlin_rl.envs.spaces import check_box_action_space
 from perlin_rl.noise import GSDE, NoiseProcess
 from perlin_rl.policy_std import check_std
 from perlin_rl.sb3.distributions import (
@@ -29,19 +30,6 @@ from perlin_rl.sb3.distributions import (
 )
 from perlin_rl.sb3.noise_state import decode_streams_state, encode_streams_state
 from perlin_rl.sb3.streams import NoiseStreams
-
-
-def check_box_action_space(action_space: spaces.Space) -> None:
-    """Raise ValueError unless ``action_space`` is a continuous Box.
-
-    :param action_space: the action space of the env
-    """
-    if not isinstance(action_space, spaces.Box):
-        raise ValueError(
-            f"exploration noise needs a continuous Box action space, got {action_space}; "
-            "Discrete, MultiDiscrete, MultiBinary and Dict action spaces have no Gaussian to "
-            "perturb"
-        )
 
 
 def check_no_sde(use_sde: bool) -> None:

@@ -11,7 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from perlin_rl.noise import NoiseProcess, check_exploration, make_noise
+from perlin_rl.noise import NoiseProcess
+from perlin_rl.noise.streams import PerEnvStreams
 
 MISSING_RESTARTS = (
     "the noisy policy's training env does not restart its noise at episode ends; call "
@@ -21,7 +22,7 @@ MISSING_RESTARTS = (
 )
 
 
-class NoiseStreams:
+class NoiseStreams(PerEnvStreams):
     """The exploration noise of a policy, one independent stream per env of the training VecEnv.
 
     A sampling call with a batch of ``n_envs`` observations made while the algorithm collects its
@@ -35,81 +36,18 @@ class NoiseStreams:
     binds the training streams to the envs and restarts them at their episode ends; a training
     sample asked for without one raises a ValueError naming that call.
 
-    :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS``, or a process of shape
-        ``(n_envs, action_dim)`` to use as the training stream
-    :param noise_kwargs: keyword arguments of the kind (e.g. ``k_speed`` for perlin); must be
-        empty when ``noise`` is a process
-    :param action_dim: size of the action space
-    :param seed: seed of the training stream; the evaluation streams derive theirs from it
+    It takes the arguments of ``perlin_rl.noise.streams.PerEnvStreams``.
     """
 
-    def __init__(
-        self,
-        noise: str | NoiseProcess,
-        noise_kwargs: dict[str, Any] | None,
-        action_dim: int,
-        seed: int,
-    ) -> None:
-        self.action_dim = action_dim
-        self.seed = seed
-        self.collecting = False
-        # Weak, so a policy never keeps a replaced training env (and its envs) alive.
-        self._restarts: weakref.ref[Any] | None = None
-        # Since the last gradient update: was noise drawn, did the restart source see a step.
-        self._drawn = False
-        self._stepped = False
-        # The training env stepped since the last training draw: SAC's next collection call
-        # (a ``predict`` without ``episode_start``) is due.
-        self.step_pending = False
-        self._eval: dict[int, NoiseProcess] = {}
-        self.training: NoiseProcess | None
-        if isinstance(noise, NoiseProcess):
-            if noise_kwargs:
-                raise ValueError(
-                    f"noise_kwargs {sorted(noise_kwargs)} cannot be used with a NoiseProcess "
-                    "instance: its parameters are fixed; pass a kind name to set them"
-                )
-            if len(noise.shape) != 2 or noise.shape[1] != action_dim:
-                raise ValueError(
-                    f"the noise process has shape {noise.shape}; it must be (n_envs, "
-                    f"{action_dim}) for this action space"
-                )
-            self.kind, self.params = noise.kind, dict(noise.params)
-            self.training = noise
-            self.user_process = True
-        elif isinstance(noise, str):
-            # Checked here so a bad kwarg fails at model creation, not at the first rollout.
-            check_exploration(noise, noise_kwargs, noise_only=True)
-            self.kind, self.params = noise, dict(noise_kwargs or {})
-            self.training = None
-            self.user_process = False
-        else:
-            raise ValueError(
-                f"noise must be a kind name or a NoiseProcess, got {type(noise).__name__}"
-            )
-
-    @property
-    def n_envs(self) -> int | None:
-        """Number of training streams, None before the first ``learn``."""
-        return None if self.training is None else self.training.shape[0]
-
-    def bind(self, n_envs: int) -> bool:
-        """Make sure there is one training stream per env of the training VecEnv.
-
-        :param n_envs: number of envs of the training VecEnv
-        :return: True if the training process was created by this call
-        """
-        if self.training is not None and self.training.shape[0] == n_envs:
-            return False
-        if self.user_process:
-            raise ValueError(
-                f"the noise process has {self.n_envs} env streams but the training env has "
-                f"{n_envs} envs; build it with shape ({n_envs}, {self.action_dim})"
-            )
-        self.training = make_noise(
-            self.kind, (n_envs, self.action_dim), seed=self.seed, **self.params
-        )
-        return True
+    collecting = False
+    # Weak, so a policy never keeps a replaced training env (and its envs) alive.
+    _restarts: weakref.ref[Any] | None = None
+    # Since the last gradient update: was noise drawn, did the restart source see a step.
+    _drawn = False
+    _stepped = False
+    # The training env stepped since the last training draw: SAC's next collection call
+    # (a ``predict`` without ``episode_start``) is due.
+    step_pending = False
 
     def draw(self, batch_size: int) -> np.ndarray:
         """Return eps of shape ``(batch_size, action_dim)`` for one sampling call.
@@ -119,14 +57,6 @@ class NoiseStreams:
         """
         self._drawn = True
         return self.process_for(batch_size).sample()
-
-    def reset_training(self, indices: Iterable[int] | None = None) -> None:
-        """Restart the training streams of the envs named (all if None), e.g. at episode ends.
-
-        :param indices: env indices of the training VecEnv, or None for every env
-        """
-        if self.training is not None:
-            self.training.reset(indices)
 
     def attach_restarts(self, source: Any, n_envs: int) -> None:
         """Take ``source`` (a ``NoiseResetVecEnv`` of ``n_envs`` envs) as the restart source.
@@ -186,12 +116,7 @@ class NoiseStreams:
         if self.collecting and self.training is not None and batch_size == self.training.shape[0]:
             self.step_pending = False
             return self.training
-        process = self._eval.get(batch_size)
-        if process is None:
-            seed = int(np.random.SeedSequence([self.seed, batch_size]).generate_state(1)[0])
-            process = make_noise(self.kind, (batch_size, self.action_dim), seed=seed, **self.params)
-            self._eval[batch_size] = process
-        return process
+        return self.eval_process(batch_size)
 
     def state_dict(self) -> dict[str, Any]:
         """Return the seed and the training stream's state; evaluation streams start afresh.
@@ -217,10 +142,5 @@ class NoiseStreams:
             return
         shape = tuple(training["shape"])
         if self.training is None or self.training.shape != shape:
-            self.training = make_noise(self.kind, shape, seed=self.seed, **self.params)
+            self.training = self._make(shape, self.seed)
         self.training.load_state_dict(training)
-
-    def __repr__(self) -> str:
-        params = ", ".join(f"{name}={value!r}" for name, value in self.params.items())
-        sep = ", " if params else ""
-        return f"NoiseStreams(kind={self.kind!r}{sep}{params}, n_envs={self.n_envs})"

@@ -5,17 +5,17 @@ Vectorised over the envs; SB3's collection loop (which sbx keeps) resets each en
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.noise import ActionNoise, VectorizedActionNoise
 
 from perlin_rl.noise import NoiseProcess
+from perlin_rl.noise.action_noise import DEFAULT_SIGMA, ScaledProcessSteps, check_action_sigma
 from perlin_rl.sbx.streams import NoiseStreams
 
 
-class ProcessActionNoise(VectorizedActionNoise):
+class ProcessActionNoise(ScaledProcessSteps, VectorizedActionNoise):
     """Action noise ``sigma * eps`` with eps one step of a noise process, one row per env.
 
     TD3 and DDPG add it to the deterministic action in the scaled action space [-1, 1] and clip,
@@ -30,45 +30,17 @@ class ProcessActionNoise(VectorizedActionNoise):
     :param sigma: std of the noise, a positive number or one per action dimension
     """
 
-    def __init__(self, process: NoiseProcess, sigma: float | np.ndarray = 0.1) -> None:
+    def __init__(self, process: NoiseProcess, sigma: float | np.ndarray = DEFAULT_SIGMA) -> None:
         # VectorizedActionNoise.__init__ would deep-copy a per-env base noise; there is none.
         ActionNoise.__init__(self)
-        if len(process.shape) != 2:
-            raise ValueError(
-                f"the noise process has shape {process.shape}; it must be (n_envs, action_dim)"
-            )
-        sigma_array = np.asarray(sigma, dtype=np.float32)
-        if sigma_array.ndim > 1 or (sigma_array.ndim == 1 and sigma_array.size != process.shape[1]):
-            raise ValueError(
-                f"sigma must be a number or one value per action dimension ({process.shape[1]}), "
-                f"got {sigma!r}"
-            )
-        if not (np.all(np.isfinite(sigma_array)) and np.all(sigma_array > 0)):
-            raise ValueError(f"sigma must be finite and > 0, got {sigma!r}")
+        self.sigma = check_action_sigma(process, sigma)
         self.streams = NoiseStreams(process, None, process.shape[1], 0)
-        self.sigma = sigma_array
 
     @property
     def process(self) -> NoiseProcess:
         """The noise process, one row per env."""
         assert self.streams.training is not None
         return self.streams.training
-
-    @property
-    def n_envs(self) -> int:
-        """Number of env streams."""
-        return self.process.shape[0]
-
-    def __call__(self) -> np.ndarray:
-        """Return the next noise step, float32 of shape ``(n_envs, action_dim)``."""
-        return self.sigma * self.process.sample()
-
-    def reset(self, indices: Iterable[int] | None = None) -> None:
-        """Restart the streams of the envs named (all if None), at their episode ends.
-
-        :param indices: env indices, or None for every env
-        """
-        self.process.reset(indices)
 
     def __getstate__(self) -> dict[str, Any]:
         return {"streams": self.streams, "sigma": self.sigma.tolist()}

@@ -14,6 +14,7 @@ from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from perlin_rl.noise import GSDE, NOISE_KINDS, NoiseProcess, check_exploration, make_noise
+from perlin_rl.noise.action_noise import DEFAULT_SIGMA
 from perlin_rl.noise.choices import check_choice
 from perlin_rl.sbx.action_noise import ProcessActionNoise
 from perlin_rl.sbx.policies import NoisyPPOPolicy, NoisySACPolicy, check_box_action_space
@@ -21,8 +22,6 @@ from perlin_rl.sbx.vec_env import attach_noise_resets
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"PPO": PPO, "SAC": SAC, "TD3": TD3, "DDPG": DDPG}
 ACTION_NOISE = ("TD3", "DDPG")
-# SB3 zoo's usual exploration std for TD3/DDPG, in the scaled action space [-1, 1].
-DEFAULT_SIGMA = 0.1
 
 
 def make_model(

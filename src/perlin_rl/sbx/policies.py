@@ -16,41 +16,48 @@ from sbx.sac.policies import SACPolicy
 from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.type_aliases import Schedule
 
+from perlin_rl.envs.spaces import check_box_action_space
 from perlin_rl.noise import NoiseProcess
 from perlin_rl.sbx.streams import NoiseStreams
 
 
-def check_box_action_space(action_space: spaces.Space) -> None:
-    """Raise ValueError unless ``action_space`` is a continuous Box.
+class _NoiseStreamsInit:
+    """The constructor the noisy sbx policies share; it comes before sbx's policy in the MRO."""
 
-    :param action_space: the action space of the env
-    """
-    if not isinstance(action_space, spaces.Box):
-        raise ValueError(
-            f"exploration noise needs a continuous Box action space, got {action_space}; "
-            "Discrete, MultiDiscrete, MultiBinary and Dict action spaces have no Gaussian to "
-            "perturb"
-        )
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Box,
+        lr_schedule: Schedule,
+        noise: str | NoiseProcess = "perlin",
+        noise_kwargs: dict[str, Any] | None = None,
+        noise_seed: int | None = None,
+        use_sde: bool = False,
+        **kwargs: Any,
+    ) -> None:
+        """Check the action space, build sbx's policy without gSDE, then the noise streams.
 
-
-def _check_no_sde(use_sde: bool) -> None:
-    if use_sde:
-        raise ValueError(
-            "use_sde=True cannot be combined with a noisy sbx policy, which replaces the "
-            "exploration noise; sbx has no gSDE of its own to fall back on"
-        )
-
-
-def _make_streams(
-    action_space: spaces.Space,
-    noise: str | NoiseProcess,
-    noise_kwargs: dict[str, Any] | None,
-    noise_seed: int | None,
-) -> NoiseStreams:
-    # Unseeded, the seed comes from numpy's global generator, which sbx seeds with the model's
-    # seed (set_random_seed) before it builds the policy.
-    seed = int(np.random.randint(0, 2**31 - 1)) if noise_seed is None else int(noise_seed)
-    return NoiseStreams(noise, noise_kwargs, get_action_dim(action_space), seed)
+        :param observation_space: observation space
+        :param action_space: action space, a continuous Box
+        :param lr_schedule: learning rate schedule
+        :param noise: a kind of ``perlin_rl.noise.NOISE_KINDS`` or a process of shape
+            ``(n_envs, action_dim)``
+        :param noise_kwargs: keyword arguments of the kind
+        :param noise_seed: seed of the noise, by default drawn from numpy's global generator
+        :param use_sde: must be False
+        :param kwargs: every other argument of sbx's policy
+        """
+        check_box_action_space(action_space)
+        if use_sde:
+            raise ValueError(
+                "use_sde=True cannot be combined with a noisy sbx policy, which replaces the "
+                "exploration noise; sbx has no gSDE of its own to fall back on"
+            )
+        super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)  # type: ignore[call-arg]
+        # Unseeded, the seed comes from numpy's global generator, which sbx seeds with the
+        # model's seed (set_random_seed) before it builds the policy.
+        seed = int(np.random.randint(0, 2**31 - 1)) if noise_seed is None else int(noise_seed)
+        self.noise_streams = NoiseStreams(noise, noise_kwargs, get_action_dim(action_space), seed)
 
 
 @jax.jit
@@ -96,7 +103,7 @@ def sample_squashed(actor_state: Any, observations: jax.Array, eps: jax.Array) -
     return dist.bijector.forward(base.mean() + base.stddev() * eps)
 
 
-class NoisyPPOPolicy(PPOPolicy):
+class NoisyPPOPolicy(_NoiseStreamsInit, PPOPolicy):
     """sbx's PPO policy whose Gaussian draws eps from ``noise``, one stream per env.
 
     PPO's collection calls ``predict_all``: there the training streams give eps. A stochastic
@@ -115,22 +122,6 @@ class NoisyPPOPolicy(PPOPolicy):
     :param use_sde: must be False
     :param kwargs: every other argument of sbx's ``PPOPolicy`` (net_arch, log_std_init, ...)
     """
-
-    def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Box,
-        lr_schedule: Schedule,
-        noise: str | NoiseProcess = "perlin",
-        noise_kwargs: dict[str, Any] | None = None,
-        noise_seed: int | None = None,
-        use_sde: bool = False,
-        **kwargs: Any,
-    ) -> None:
-        check_box_action_space(action_space)
-        _check_no_sde(use_sde)
-        super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
-        self.noise_streams = _make_streams(action_space, noise, noise_kwargs, noise_seed)
 
     def predict_all(
         self, observation: np.ndarray, key: jax.Array
@@ -152,7 +143,7 @@ class NoisyPPOPolicy(PPOPolicy):
         return sample_gaussian(self.actor_state, observation, eps)
 
 
-class NoisySACPolicy(SACPolicy):
+class NoisySACPolicy(_NoiseStreamsInit, SACPolicy):
     """sbx's SAC policy whose squashed Gaussian draws eps from ``noise``, one stream per env.
 
     SAC collects through ``predict(last_obs)``: a stochastic ``predict`` on the very array the
@@ -173,22 +164,8 @@ class NoisySACPolicy(SACPolicy):
     :param kwargs: every other argument of sbx's ``SACPolicy`` (net_arch, ...)
     """
 
-    def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Box,
-        lr_schedule: Schedule,
-        noise: str | NoiseProcess = "perlin",
-        noise_kwargs: dict[str, Any] | None = None,
-        noise_seed: int | None = None,
-        use_sde: bool = False,
-        **kwargs: Any,
-    ) -> None:
-        check_box_action_space(action_space)
-        _check_no_sde(use_sde)
-        super().__init__(observation_space, action_space, lr_schedule, use_sde=False, **kwargs)
-        self.noise_streams = _make_streams(action_space, noise, noise_kwargs, noise_seed)
-        self._collecting = False
+    # Set by ``predict``: this call is the off-policy algorithm's collection call.
+    _collecting = False
 
     def predict(
         self,
