@@ -261,7 +261,7 @@ def test_no_module_imports_another_modules_private_names():
         f"{module} imports {name} from {source}"
         for module, pairs in _imports_of_the_package().items()
         for source, name in pairs
-        if name.startswith("_") and source != module
+        if name.startswith("_") and not name.startswith("__") and source != module
     ]
     assert private == []
 
