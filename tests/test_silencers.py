@@ -46,4 +46,7 @@ def test_a_full_disk_in_the_writer_thread_fails_the_run_without_a_traceback(tmp_
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "raised 28"  # the writing thread gets the error either way
-    assert ("Traceback" in done.stderr) is (mode == "plain")
+    # Plain, the writer thread's error reaches threading's hook ("Exception in thread ...",
+    # its traceback may be cut short as the process exits); deferred, nothing is printed.
+    printed = "Exception in thread" in done.stderr or "Traceback" in done.stderr
+    assert printed is (mode == "plain")
