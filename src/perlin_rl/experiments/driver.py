@@ -5,13 +5,14 @@ The driver alone writes the store; Ctrl-C or SIGTERM stops it with every finishe
 
 from __future__ import annotations
 
+import os
 import signal
 import sqlite3
 import sys
 import threading
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from contextlib import nullcontext, suppress
 from dataclasses import dataclass, field
 from types import FrameType
@@ -77,7 +78,22 @@ class _StopOnSignal:
 
     def __exit__(self, *exc: object) -> None:
         for signum, handler in self._previous.items():
-            signal.signal(signum, handler)
+            # After a stop, a late copy of the same request (`timeout` signals the child, then
+            # its group) must not kill the process on its way to exit 130: within the window
+            # it is swallowed, later the previous handler acts again.
+            signal.signal(signum, self._late(handler) if self.requested else handler)
+
+    def _late(self, previous: object) -> Callable[[int, FrameType | None], None]:
+        def handle(signum: int, frame: FrameType | None) -> None:
+            if time.monotonic() - self._at < _ONE_REQUEST_SECONDS:
+                return
+            signal.signal(signum, previous)  # type: ignore[arg-type]
+            if callable(previous):
+                previous(signum, frame)
+            elif previous == signal.SIG_DFL:
+                os.kill(os.getpid(), signum)
+
+        return handle
 
 
 def _progress() -> Progress:
