@@ -6,6 +6,7 @@ Each subcommand is added by a small `_add_<name>` function that sets `func`; `ma
 from __future__ import annotations
 
 import argparse
+import signal
 import sqlite3
 import sys
 from collections.abc import Sequence
@@ -309,7 +310,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        status = args.func(args)
     except (ValueError, MissingExtraError) as error:
         if _is_damaged_store(error):
             print(
@@ -319,6 +320,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
         print(f"perlin-rl {args.command}: error: {error}", file=sys.stderr)
         return 2
+    if status == 130 and argv is None:
+        # The `perlin-rl` process stopped on a signal and now exits 130: a late copy of the
+        # same request (`timeout` signals the child, then its group) must not kill it on the
+        # way out (interpreter shutdown puts Python's handlers back to the default).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    return status
 
 
 def _is_damaged_store(error: Exception) -> TypeGuard[DamagedStoreError]:

@@ -13,4 +13,4 @@ if __name__ == "__main__":
     # sleep.
     sweep.train = partial(sweep.train, run_fn=slow_run)
     sweep.run_sweep = partial(sweep.run_sweep, run_fn=slow_run)
-    sys.exit(cli.main(sys.argv[1:]))
+    sys.exit(cli.main())  # as the console script calls it: the arguments from sys.argv
