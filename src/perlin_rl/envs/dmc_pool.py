@@ -99,7 +99,6 @@ class DmcPool:
             num_threads=threads,
             max_episode_steps=DMC_EPISODE_STEPS,
         )
-        self.elapsed = np.zeros(self.n, np.int64)
 
     def _flat(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         return np.concatenate([np.asarray(obs[k]).reshape(len(obs[k]), -1) for k in self.keys], 1)
@@ -107,7 +106,6 @@ class DmcPool:
     def reset(self) -> np.ndarray:
         """Start a new episode in every env; return the observations (n, obs_dim)."""
         obs, _ = self._pool.reset()
-        self.elapsed[:] = 0
         return self._flat(obs)
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -119,11 +117,9 @@ class DmcPool:
         """
         obs, reward, terminated, truncated, _ = self._pool.step(np.asarray(actions, np.float64))
         final = self._flat(obs)
-        self.elapsed += 1
         done = np.flatnonzero(terminated | truncated)
         out = final.copy()
         if done.size:
             fresh, _ = self._pool.reset(done.astype(np.int32))
             out[done] = self._flat(fresh)
-            self.elapsed[done] = 0
         return out, np.asarray(reward, np.float64), terminated, truncated, final
