@@ -73,6 +73,7 @@ nav:
       - perlin_rl.metrics: api/metrics.md
       - perlin_rl.sb3: api/sb3.md
       - perlin_rl.envs: api/envs.md
+      - perlin_rl.figures: api/figures.md
       - perlin_rl.experiments: api/experiments.md
       - perlin_rl.jax: api/jax.md
       - perlin_rl.sbx: api/sbx.md

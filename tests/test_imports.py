@@ -75,6 +75,7 @@ BLOCK = "import sys\nsys.modules[{name!r}] = None\n"
         ("stable_baselines3", "from perlin_rl.envs import make_env", "sb3"),
         ("rliable", "from perlin_rl.metrics import iqm", "experiments"),
         ("yaml", "import perlin_rl.experiments.config", "experiments"),
+        ("matplotlib", "import perlin_rl.figures.noise_demo", "figures"),
     ],
 )
 def test_a_missing_extra_is_named_with_its_pip_install(blocked: str, statement: str, extra: str):
@@ -302,6 +303,7 @@ LAYERS = {
     "perlin_rl.sb3": 4,
     "perlin_rl.sbx": 4,
     "perlin_rl.jax": 4,
+    "perlin_rl.figures": 4,
     "perlin_rl.zoo": 5,
     "perlin_rl.experiments": 6,
     "perlin_rl.cli": 7,

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 
 def _run_noise_demo(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.noise_demo import write_noise_figures
+    from perlin_rl.figures.noise_demo import write_noise_figures
 
     table = write_noise_figures(Path(args.out), seed=args.seed)
     print(table.read_text(), end="")

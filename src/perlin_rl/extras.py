@@ -23,11 +23,11 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
         "gym",
         "pkg_resources",
     ),
+    "figures": ("matplotlib", "gymnasium"),
     "experiments": (
         "rliable",
         "pandas",
         "arch",
-        "matplotlib",
         "rich",
         "tqdm",
         "yaml",
@@ -42,9 +42,9 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
 
 EXTRA_INCLUDES: dict[str, tuple[str, ...]] = {
     "envs": ("sb3",),
-    "experiments": ("sb3",),
-    "ray": ("experiments", "sb3"),
-    "envpool": ("experiments", "sb3"),
+    "experiments": ("sb3", "figures"),
+    "ray": ("experiments", "sb3", "figures"),
+    "envpool": ("experiments", "sb3", "figures"),
     "sbx": ("sb3",),
 }
 """The extras that an extra installs too (``perlin-rl[sb3]`` among its requirements)."""

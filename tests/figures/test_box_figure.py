@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from perlin_rl.experiments.box_figure import BOX_NOISES, box_trajectories, write_box_figure
+from perlin_rl.figures.box_figure import BOX_NOISES, box_trajectories, write_box_figure
 
 
 def test_trajectories_start_together_stay_in_the_box_and_repeat():

@@ -3,7 +3,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perlin_rl.experiments.noise_demo import TABLE_COLUMNS, noise_statistics
+from perlin_rl.figures.noise_demo import TABLE_COLUMNS, noise_statistics
 
 T, ROLLOUTS = 2000, 256
 

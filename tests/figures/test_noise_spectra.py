@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from perlin_rl.experiments.noise_spectra import (
+from perlin_rl.figures.noise_spectra import (
     BANDS,
     SPECTRUM_ARMS,
     SpectrumArm,

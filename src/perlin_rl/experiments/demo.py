@@ -38,10 +38,10 @@ def run_demo(out: str | Path = "demo-out", workers: int | None = None) -> Path:
     :param workers: runs at once, None = the CPU count
     :return: the path of the report
     """
-    from perlin_rl.experiments.box_figure import write_box_figure
-    from perlin_rl.experiments.noise_demo import write_noise_figures
     from perlin_rl.experiments.report import write_report
     from perlin_rl.experiments.sweep import output_dir, run_sweep
+    from perlin_rl.figures.box_figure import write_box_figure
+    from perlin_rl.figures.noise_demo import write_noise_figures
 
     out = output_dir(out)
     write_noise_figures(out / "noise", seed=0)

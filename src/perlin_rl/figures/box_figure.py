@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from perlin_rl.envs.exploration_box import ExplorationBox
+from perlin_rl.extras import extra_needed
 from perlin_rl.metrics import coverage
 from perlin_rl.noise import make_noise
 from perlin_rl.noise.perlin_process import DEFAULT_K_SPEED
@@ -69,7 +70,8 @@ def write_box_figure(
     :param bins: the coverage grid is ``bins x bins`` cells of the box.
     :return: noise kind -> coverage, the fraction of grid cells the particle visited.
     """
-    import matplotlib
+    with extra_needed("perlin_rl.figures", "figures"):
+        import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -12,12 +12,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.figure import Figure
 from scipy import stats
 
+from perlin_rl.extras import extra_needed
 from perlin_rl.metrics import mean_squared_jerk
 from perlin_rl.noise import make_noise, perlin
 from perlin_rl.noise.lines import line_fraction
+
+with extra_needed("perlin_rl.figures", "figures"):
+    from matplotlib.figure import Figure
 
 FIGURE5_STEPS = 100
 HISTOGRAM_STEPS = 2000

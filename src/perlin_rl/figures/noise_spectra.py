@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from perlin_rl.extras import extra_needed
 from perlin_rl.noise import make_noise
 from perlin_rl.noise.colored import PUBLISHED_SEQ_LEN
 from perlin_rl.noise.perlin_process import DEFAULT_K_SPEED
@@ -160,7 +161,8 @@ def write_noise_spectra(
     :param seed: the seed of every noise
     :return: the measured spectra, in `SPECTRUM_ARMS` order
     """
-    import matplotlib
+    with extra_needed("perlin_rl.figures", "figures"):
+        import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
