@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from perlin_rl.cli import main
-from perlin_rl.experiments.config import SweepConfig
-from perlin_rl.experiments.config_parsing import validate
+from perlin_rl.experiments.config.parsing import validate
+from perlin_rl.experiments.config.run_config import SweepConfig
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.experiments.sweep import plan
 
@@ -238,13 +238,13 @@ def test_the_console_script_reports_bad_input_on_one_line(tmp_path):
     "path", sorted((Path(__file__).parents[1] / "experiments").glob("*.yaml")), ids=lambda p: p.name
 )
 def test_every_example_config_is_valid(path):
-    from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.config.parsing import build_sweep_config
 
     assert build_sweep_config(path).runs()
 
 
 def test_the_demo_yaml_is_the_demo_sweep():
-    from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.config.parsing import build_sweep_config
     from perlin_rl.experiments.demo import demo_config
 
     yaml_path = Path(__file__).parents[1] / "experiments" / "demo.yaml"

@@ -15,7 +15,7 @@ from perlin_rl.envs.mujoco_maze.corners import CornerMazeV1
 from perlin_rl.envs.mujoco_maze.env import MujocoMazeEnv
 from perlin_rl.envs.mujoco_maze.structure import parse, xy_limits
 from perlin_rl.envs.mujoco_maze.tasks import TASKS
-from perlin_rl.experiments.config_parsing import build_sweep_config
+from perlin_rl.experiments.config.parsing import build_sweep_config
 
 
 @pytest.mark.parametrize("env_id", list(MUJOCO_MAZE_IDS))

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from perlin_rl.experiments.config import RunConfig, SweepConfig
+from perlin_rl.experiments.config.run_config import RunConfig, SweepConfig
 from perlin_rl.experiments.store import EvalRecord
 
 EVALS = (0, 50, 100)

@@ -1,7 +1,7 @@
 import pytest
 
-from perlin_rl.experiments.config import RunConfig
-from perlin_rl.experiments.config_parsing import validate
+from perlin_rl.experiments.config.parsing import validate
+from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.run import run_dir_name, run_training
 
 CONFIG = {

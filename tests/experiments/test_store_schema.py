@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from perlin_rl.cli import main
-from perlin_rl.experiments.config import SweepConfig
-from perlin_rl.experiments.config_parsing import validate
+from perlin_rl.experiments.config.parsing import validate
+from perlin_rl.experiments.config.run_config import SweepConfig
 from perlin_rl.experiments.store import (
     SCHEMA_VERSION,
     DamagedStoreError,

@@ -12,8 +12,8 @@ import pytest
 import sweep_fakes
 from _sweep_driver import CONFIG as DRIVER_CONFIG
 
-from perlin_rl.experiments.config import SweepConfig
-from perlin_rl.experiments.config_parsing import validate
+from perlin_rl.experiments.config.parsing import validate
+from perlin_rl.experiments.config.run_config import SweepConfig
 from perlin_rl.experiments.store import EvalRecord, ResultsStore
 from perlin_rl.experiments.sweep import plan, run_sweep
 

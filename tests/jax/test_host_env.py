@@ -126,7 +126,7 @@ def test_a_step_the_host_did_not_expect_is_refused() -> None:
 def test_the_committed_dmc_config_passes_the_engines_check() -> None:
     from pathlib import Path
 
-    from perlin_rl.experiments.config_parsing import build_sweep_config
+    from perlin_rl.experiments.config.parsing import build_sweep_config
     from perlin_rl.experiments.jax_engine import check_jax_sweep
 
     config = build_sweep_config(Path(__file__).parents[2] / "experiments" / "fig8b_dmc.yaml")

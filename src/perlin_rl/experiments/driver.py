@@ -26,7 +26,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.execution import Backend
 from perlin_rl.experiments.store import ResultsStore
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
-from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.store import EvalRecord
 
 RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]

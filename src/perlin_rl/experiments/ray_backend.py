@@ -12,7 +12,7 @@ from types import ModuleType
 from typing import Any
 from urllib.parse import urlsplit
 
-from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.execution import Outcome, RunFn, execute
 
 RAY_CONNECT_TIMEOUT = 3.0

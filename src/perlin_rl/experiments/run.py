@@ -17,7 +17,7 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecNormalize
 from tqdm import TqdmExperimentalWarning
 
-from perlin_rl.experiments.config import RunConfig
+from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.evaluation import EvaluationCallback
 from perlin_rl.experiments.store import EvalRecord
 from perlin_rl.silencers import tensorboard_thread_errors_deferred

@@ -19,7 +19,7 @@ from types import FrameType
 from typing import Any
 
 from perlin_rl.experiments.backends import InlineBackend, check_backend, make_backend
-from perlin_rl.experiments.config import RunConfig, RunSettings, SweepConfig, config_hash
+from perlin_rl.experiments.config.run_config import RunConfig, RunSettings, SweepConfig, config_hash
 from perlin_rl.experiments.driver import SweepSummary, drive, summarize
 from perlin_rl.experiments.execution import RunFn
 from perlin_rl.experiments.jax_engine import ENGINE as JAX_ENGINE

@@ -3,13 +3,13 @@ from pathlib import Path
 
 import pytest
 
-from perlin_rl.experiments.config import RunConfig, SweepConfig, config_hash
-from perlin_rl.experiments.config_parsing import (
+from perlin_rl.experiments.config.parsing import (
     apply_assignments,
     build_sweep_config,
     load_yaml,
     validate,
 )
+from perlin_rl.experiments.config.run_config import RunConfig, SweepConfig, config_hash
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
 

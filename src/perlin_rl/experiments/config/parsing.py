@@ -1,6 +1,6 @@
 """Reading configs: YAML files, `--set key=value` overrides, and one-line validation errors.
 
-The models themselves live in `config`; this module turns user input into them.
+The models themselves live in `run_config`; this module turns user input into them.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from perlin_rl.experiments.config import NoiseSpec, RunSettings, SweepConfig, merge
-from perlin_rl.experiments.ppo_arguments import ppo_arguments
+from perlin_rl.experiments.config.ppo_arguments import ppo_arguments
+from perlin_rl.experiments.config.run_config import NoiseSpec, RunSettings, SweepConfig, merge
 
 ModelT = TypeVar("ModelT", bound=RunSettings)
 

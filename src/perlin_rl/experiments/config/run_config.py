@@ -1,7 +1,7 @@
 """Validated configs of one training run and of a sweep, and the stable hash of a run.
 
 A run is one (env, noise, seed) with its settings; YAML files and `--set` are read in
-`config_parsing`.
+`parsing`.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from pydantic import (
     model_validator,
 )
 
-from perlin_rl.experiments.ppo_arguments import (
+from perlin_rl.experiments.config.ppo_arguments import (
     check_policy_values,
     check_ppo_ranges,
     policy_arguments,
