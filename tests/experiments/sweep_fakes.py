@@ -10,7 +10,8 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from perlin_rl.experiments.config.run_config import RunConfig, SweepConfig
+from perlin_rl.experiments.config.run_config import RunConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store import EvalRecord
 
 EVALS = (0, 50, 100)

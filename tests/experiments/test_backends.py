@@ -9,7 +9,7 @@ import pytest
 import sweep_fakes
 
 from perlin_rl.experiments.config.parsing import validate
-from perlin_rl.experiments.config.run_config import SweepConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.driver import drive
 from perlin_rl.experiments.jax_engine import JaxBackend
 from perlin_rl.experiments.ray_backend import LOOPBACK, check_ray_address, start_local_ray

@@ -9,7 +9,7 @@ import pytest
 
 from perlin_rl.cli import main
 from perlin_rl.experiments.config.parsing import validate
-from perlin_rl.experiments.config.run_config import SweepConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store import (
     SCHEMA_VERSION,
     DamagedStoreError,

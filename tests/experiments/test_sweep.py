@@ -13,7 +13,7 @@ import sweep_fakes
 from _sweep_driver import CONFIG as DRIVER_CONFIG
 
 from perlin_rl.experiments.config.parsing import validate
-from perlin_rl.experiments.config.run_config import SweepConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store import EvalRecord, ResultsStore
 from perlin_rl.experiments.sweep import plan, run_sweep
 

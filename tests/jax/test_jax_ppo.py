@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perlin_rl.experiments.config.run_config import SweepConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.jax_engine import lane_records, policy_std, train_programs
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.store import ResultsStore

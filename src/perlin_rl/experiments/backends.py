@@ -13,7 +13,8 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
-from perlin_rl.experiments.config.run_config import RunConfig, SweepConfig
+from perlin_rl.experiments.config.run_config import RunConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.execution import Backend, Outcome, RunFn, become_worker, execute
 from perlin_rl.experiments.jax_engine import JaxBackend, check_jax_sweep
 from perlin_rl.experiments.ray_backend import RayBackend, check_ray_address

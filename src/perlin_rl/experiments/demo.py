@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from perlin_rl.experiments.config.parsing import validate
-from perlin_rl.experiments.config.run_config import SweepConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 
 # Kept equal to experiments/demo.yaml (a test checks it), which reruns the sweep alone.
 DEMO_SWEEP = {

@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from perlin_rl.experiments.config.run_config import RunConfig, SweepConfig
+from perlin_rl.experiments.config.run_config import RunConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.execution import Outcome, become_worker
 from perlin_rl.experiments.store import EvalRecord
 

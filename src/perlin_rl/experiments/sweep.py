@@ -19,7 +19,10 @@ from types import FrameType
 from typing import Any
 
 from perlin_rl.experiments.backends import InlineBackend, check_backend, make_backend
-from perlin_rl.experiments.config.run_config import RunConfig, RunSettings, SweepConfig, config_hash
+from perlin_rl.experiments.config.documents import config_hash
+from perlin_rl.experiments.config.run_config import RunConfig
+from perlin_rl.experiments.config.settings import RunSettings
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.driver import SweepSummary, drive, summarize
 from perlin_rl.experiments.execution import RunFn
 from perlin_rl.experiments.jax_engine import ENGINE as JAX_ENGINE

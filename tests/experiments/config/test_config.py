@@ -3,13 +3,15 @@ from pathlib import Path
 
 import pytest
 
+from perlin_rl.experiments.config.documents import config_hash
 from perlin_rl.experiments.config.parsing import (
     apply_assignments,
     build_sweep_config,
     load_yaml,
     validate,
 )
-from perlin_rl.experiments.config.run_config import RunConfig, SweepConfig, config_hash
+from perlin_rl.experiments.config.run_config import RunConfig
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
 

@@ -13,8 +13,11 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from perlin_rl.experiments.config.documents import merge
 from perlin_rl.experiments.config.ppo_arguments import ppo_arguments
-from perlin_rl.experiments.config.run_config import NoiseSpec, RunSettings, SweepConfig, merge
+from perlin_rl.experiments.config.run_config import NoiseSpec
+from perlin_rl.experiments.config.settings import RunSettings
+from perlin_rl.experiments.config.sweep_config import SweepConfig
 
 ModelT = TypeVar("ModelT", bound=RunSettings)
 
