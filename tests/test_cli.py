@@ -13,7 +13,7 @@ import pytest
 from perlin_rl.cli import main
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store import ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep import plan
 
 MC = "MountainCarContinuous-v0"

@@ -10,7 +10,8 @@ import pytest
 from perlin_rl.cli import main
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store import SCHEMA_VERSION, ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore
+from perlin_rl.experiments.store.schema import SCHEMA_VERSION
 from perlin_rl.experiments.sweep import plan
 
 MC = "MountainCarContinuous-v0"

@@ -17,7 +17,7 @@ import perlin_rl
 from perlin_rl.extras import MissingExtraError
 
 if TYPE_CHECKING:
-    from perlin_rl.experiments.store import DamagedStoreError
+    from perlin_rl.experiments.store.schema import DamagedStoreError
     from perlin_rl.experiments.sweep import SweepSummary
 
 
@@ -332,7 +332,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _is_damaged_store(error: Exception) -> TypeGuard[DamagedStoreError]:
     # Only a command that opened a store raises it, so the others need not import the harness
     # (and its `experiments` extra) to tell.
-    store = sys.modules.get("perlin_rl.experiments.store")
+    store = sys.modules.get("perlin_rl.experiments.store.schema")
     return store is not None and isinstance(error, store.DamagedStoreError)
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store import EvalRecord
+from perlin_rl.experiments.store.results_store import EvalRecord
 
 EVALS = (0, 50, 100)
 

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from perlin_rl.experiments.config.parsing import build_sweep_config
-from perlin_rl.experiments.store import ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep import plan
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -7,7 +7,7 @@ import pytest
 
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.report_tables import final_scores
-from perlin_rl.experiments.store import EvalRecord, ResultsStore
+from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
 from perlin_rl.metrics.statistics import iqm
 
 ENVS = {"mountaincar/MountainCarContinuous-v0": "mountaincar", "dmc/a": "dmc", "dmc/b": "dmc"}

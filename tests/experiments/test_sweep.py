@@ -14,7 +14,7 @@ from _sweep_driver import CONFIG as DRIVER_CONFIG
 
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store import EvalRecord, ResultsStore
+from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
 from perlin_rl.experiments.sweep import plan, run_sweep
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}

@@ -11,7 +11,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv, sync_envs_normalization
 
-from perlin_rl.experiments.store import EvalRecord
+from perlin_rl.experiments.store.results_store import EvalRecord
 from perlin_rl.metrics import JerkMeter
 from perlin_rl.sb3.callbacks import MSJ_KEY, STD_KEY, exploration_std
 

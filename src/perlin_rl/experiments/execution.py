@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Protocol
 
 from perlin_rl.experiments.config.run_config import RunConfig
-from perlin_rl.experiments.store import EvalRecord
+from perlin_rl.experiments.store.results_store import EvalRecord
 
 RunFn = Callable[[RunConfig, Path | None], Sequence[EvalRecord]]
 _PR_SET_PDEATHSIG = 1

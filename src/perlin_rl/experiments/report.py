@@ -29,7 +29,7 @@ from perlin_rl.experiments.report_tables import (
     solve_rates,
     training_successes,
 )
-from perlin_rl.experiments.store import ResultsStore, utc_now
+from perlin_rl.experiments.store.results_store import ResultsStore, utc_now
 from perlin_rl.metrics.statistics import mean_se
 
 REPORT_NAME = "report.md"

@@ -12,7 +12,7 @@ from typing import TypeAlias
 import numpy as np
 import pandas as pd
 
-from perlin_rl.experiments.store import ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.metrics.statistics import iqm_ci, normalize_to_best, solve_rate_ci
 
 # SB3's `ep_rew_mean` averages the returns of the last 100 training episodes.

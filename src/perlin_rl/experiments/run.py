@@ -19,7 +19,7 @@ from tqdm import TqdmExperimentalWarning
 
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.evaluation import EvaluationCallback
-from perlin_rl.experiments.store import EvalRecord
+from perlin_rl.experiments.store.results_store import EvalRecord
 from perlin_rl.silencers import tensorboard_thread_errors_deferred
 
 # Evaluation envs are seeded apart from the training envs (which use seed .. seed + n_envs - 1).

@@ -29,7 +29,8 @@ from perlin_rl.experiments.jax_engine import ENGINE as JAX_ENGINE
 from perlin_rl.experiments.jax_engine import store_meta as jax_store_meta
 from perlin_rl.experiments.output_dir import left_as_found, output_dir
 from perlin_rl.experiments.run import run_training
-from perlin_rl.experiments.store import SCHEMA_KEY, SCHEMA_VERSION, ResultsStore, utc_now
+from perlin_rl.experiments.store.results_store import ResultsStore, utc_now
+from perlin_rl.experiments.store.schema import SCHEMA_KEY, SCHEMA_VERSION
 
 # Distributions whose versions a report names (what produced the numbers).
 VERSIONED = (

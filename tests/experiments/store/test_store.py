@@ -3,7 +3,8 @@ import sqlite3
 import numpy as np
 import pytest
 
-from perlin_rl.experiments.store import DamagedStoreError, EvalRecord, ResultsStore
+from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
+from perlin_rl.experiments.store.schema import DamagedStoreError
 
 
 def run_row(run_id: str, seed: int = 0) -> dict:

@@ -10,13 +10,8 @@ import pytest
 from perlin_rl.cli import main
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store import (
-    SCHEMA_VERSION,
-    DamagedStoreError,
-    EvalRecord,
-    NewerStoreError,
-    ResultsStore,
-)
+from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
+from perlin_rl.experiments.store.schema import SCHEMA_VERSION, DamagedStoreError, NewerStoreError
 from perlin_rl.experiments.sweep import plan
 
 MC = "MountainCarContinuous-v0"

@@ -13,24 +13,13 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from perlin_rl.experiments.store_schema import (
+from perlin_rl.experiments.store.schema import (
     SCHEMA_KEY,
     SCHEMA_VERSION,
     STATUSES,
     DamagedStoreError,
-    NewerStoreError,
     check_schema,
 )
-
-__all__ = [
-    "SCHEMA_KEY",
-    "SCHEMA_VERSION",
-    "STATUSES",
-    "DamagedStoreError",
-    "EvalRecord",
-    "NewerStoreError",
-    "ResultsStore",
-]
 
 STORE_NAME = "results.sqlite"
 
