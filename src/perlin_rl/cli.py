@@ -106,8 +106,8 @@ def _finish(summary: SweepSummary, out: str) -> int:
 def _run_train(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config.parsing import apply_assignments, validate
     from perlin_rl.experiments.config.run_config import RunConfig
+    from perlin_rl.experiments.engines.sb3_engine import check_action_spaces
     from perlin_rl.experiments.output_dir import check_output_dir
-    from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import train
 
     check_output_dir(args.out)
@@ -169,8 +169,8 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
 
 def _run_sweep(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config.parsing import build_sweep_config
+    from perlin_rl.experiments.engines.sb3_engine import check_action_spaces
     from perlin_rl.experiments.output_dir import check_output_dir
-    from perlin_rl.experiments.run import check_action_spaces
     from perlin_rl.experiments.sweep import run_sweep
 
     check_output_dir(args.out)

@@ -127,7 +127,7 @@ def test_the_committed_dmc_config_passes_the_engines_check() -> None:
     from pathlib import Path
 
     from perlin_rl.experiments.config.parsing import build_sweep_config
-    from perlin_rl.experiments.jax_engine import check_jax_sweep
+    from perlin_rl.experiments.engines.jax_engine import check_jax_sweep
 
     config = build_sweep_config(Path(__file__).parents[2] / "experiments" / "fig8b_dmc.yaml")
     assert len({run.env for run in config.runs()}) == 17

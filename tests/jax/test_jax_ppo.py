@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.jax_engine import lane_records, policy_std, train_programs
+from perlin_rl.experiments.engines.jax_engine import lane_records, policy_std, train_programs
 from perlin_rl.experiments.report import write_report
 from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep import run_sweep

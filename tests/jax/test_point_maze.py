@@ -27,7 +27,7 @@ from perlin_rl.envs.maze_layout import CORNERS, LAYOUT, START_CELL
 from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE
 from perlin_rl.experiments.config.parsing import build_sweep_config
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.jax_engine import check_jax_sweep
+from perlin_rl.experiments.engines.jax_engine import check_jax_sweep
 from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
 from perlin_rl.jax.ppo.trainer import train_many
 

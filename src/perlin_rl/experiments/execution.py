@@ -41,7 +41,7 @@ class Outcome:
 def execute(run_fn: RunFn, config: RunConfig, out: Path | None) -> Outcome:
     """Run one config in this process and capture its records or its error.
 
-    :param run_fn: the training function, e.g. `perlin_rl.experiments.run.run_training`
+    :param run_fn: the training function, e.g. the SB3 engine's `run_training`
     :param config: the run
     :param out: the sweep's output dir (TensorBoard logs, models), or None
     :return: the outcome

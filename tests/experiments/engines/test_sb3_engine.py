@@ -2,7 +2,7 @@ import pytest
 
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.run_config import RunConfig
-from perlin_rl.experiments.run import run_dir_name, run_training
+from perlin_rl.experiments.engines.sb3_engine import run_dir_name, run_training
 
 CONFIG = {
     "env": "MountainCarContinuous-v0",

@@ -1,7 +1,7 @@
 from stable_baselines3 import PPO
 
 from perlin_rl.envs import make_env
-from perlin_rl.experiments.evaluation import run_episodes
+from perlin_rl.experiments.engines.sb3_evaluation import run_episodes
 
 
 def test_episodes_are_spread_over_the_envs_and_counted_once():

@@ -1,4 +1,4 @@
-"""One training run: a plain function from a RunConfig to its evaluation records.
+"""The SB3 engine: one training run, a plain function from a RunConfig to its evaluation records.
 
 Builds the envs and the PPO model of the config, trains with the evaluation callback, and
 writes TensorBoard logs (and optionally the model) under the output dir.
@@ -18,7 +18,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from tqdm import TqdmExperimentalWarning
 
 from perlin_rl.experiments.config.run_config import RunConfig
-from perlin_rl.experiments.evaluation import EvaluationCallback
+from perlin_rl.experiments.engines.sb3_evaluation import EvaluationCallback
 from perlin_rl.experiments.store.results_store import EvalRecord
 from perlin_rl.silencers import tensorboard_thread_errors_deferred
 
