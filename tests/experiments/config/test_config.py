@@ -223,7 +223,9 @@ def test_the_noisy_policys_std_is_a_policy_argument_but_not_for_gsde():
 
 
 def test_every_committed_experiment_config_validates():
-    for path in sorted(Path(__file__).parents[2].glob("experiments/*.yaml")):
+    paths = sorted(Path(__file__).parents[3].glob("experiments/*.yaml"))
+    assert paths
+    for path in paths:
         assert build_sweep_config(path).runs(), path
 
 
