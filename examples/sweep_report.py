@@ -11,7 +11,7 @@ import argparse
 
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.report import write_report
-from perlin_rl.experiments.sweep import run_sweep
+from perlin_rl.experiments.sweep.runner import run_sweep
 
 
 def main() -> None:

@@ -14,7 +14,7 @@ from perlin_rl.cli import main
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import ResultsStore
-from perlin_rl.experiments.sweep import plan
+from perlin_rl.experiments.sweep.runner import plan
 
 MC = "MountainCarContinuous-v0"
 SWEEP = ["sweep", "--env", MC, "--noises", "white", "--seeds", "1"]
@@ -377,7 +377,7 @@ def _wait_for_status(out: Path, status: str, timeout: float = 60.0) -> None:
 
 @pytest.mark.slow
 def test_sigterm_stops_train_like_ctrl_c(tmp_path):
-    here = Path(__file__).parent / "experiments"
+    here = Path(__file__).parent / "experiments" / "sweep"
     driver = subprocess.Popen(
         [sys.executable, str(here / "_cli_driver.py"), *WRITERS["train"], "--out", str(tmp_path)],
         env={**os.environ, "FAKE_RUN_SECONDS": "120", "PYTHONPATH": os.pathsep.join(sys.path)},
@@ -411,7 +411,7 @@ def _wait_for_files(folder: Path, count: int, timeout: float = 60.0) -> None:
 def test_sigterm_to_the_process_group_stops_a_sweep_with_no_run_left_running(tmp_path, sender):
     # Issue 28 item 7: the workers get the signal too; `timeout` sends it to the driver, then
     # to its whole group.
-    here = Path(__file__).parent / "experiments"
+    here = Path(__file__).parent / "experiments" / "sweep"
     markers, log, out = tmp_path / "started", tmp_path / "log", tmp_path / "out"
     markers.mkdir()
     argv = [*WRITERS["sweep"][:-1], "2", "--workers", "2", "--out", str(out)]

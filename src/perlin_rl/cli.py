@@ -18,7 +18,7 @@ from perlin_rl.extras import MissingExtraError
 
 if TYPE_CHECKING:
     from perlin_rl.experiments.store.schema import DamagedStoreError
-    from perlin_rl.experiments.sweep import SweepSummary
+    from perlin_rl.experiments.sweep.driver import SweepSummary
 
 
 def _run_noise_demo(args: argparse.Namespace) -> int:
@@ -107,8 +107,8 @@ def _run_train(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config.parsing import apply_assignments, validate
     from perlin_rl.experiments.config.run_config import RunConfig
     from perlin_rl.experiments.engines.sb3_engine import check_action_spaces
-    from perlin_rl.experiments.output_dir import check_output_dir
-    from perlin_rl.experiments.sweep import train
+    from perlin_rl.experiments.sweep.output_dir import check_output_dir
+    from perlin_rl.experiments.sweep.runner import train
 
     check_output_dir(args.out)
     flags = {"env": args.env, "noise": {"kind": args.noise}, "seed": args.seed}
@@ -170,8 +170,8 @@ def _add_train(subparsers: argparse._SubParsersAction) -> None:
 def _run_sweep(args: argparse.Namespace) -> int:
     from perlin_rl.experiments.config.parsing import build_sweep_config
     from perlin_rl.experiments.engines.sb3_engine import check_action_spaces
-    from perlin_rl.experiments.output_dir import check_output_dir
-    from perlin_rl.experiments.sweep import run_sweep
+    from perlin_rl.experiments.sweep.output_dir import check_output_dir
+    from perlin_rl.experiments.sweep.runner import run_sweep
 
     check_output_dir(args.out)
     noises = None if args.noises is None else [n.strip() for n in args.noises.split(",")]

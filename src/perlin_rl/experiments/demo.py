@@ -39,7 +39,8 @@ def run_demo(out: str | Path = "demo-out", workers: int | None = None) -> Path:
     :return: the path of the report
     """
     from perlin_rl.experiments.report import write_report
-    from perlin_rl.experiments.sweep import output_dir, run_sweep
+    from perlin_rl.experiments.sweep.output_dir import output_dir
+    from perlin_rl.experiments.sweep.runner import run_sweep
     from perlin_rl.figures.box_figure import write_box_figure
     from perlin_rl.figures.noise_demo import write_noise_figures
 

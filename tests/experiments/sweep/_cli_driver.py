@@ -6,11 +6,11 @@ from functools import partial
 from sweep_fakes import slow_run
 
 from perlin_rl import cli
-from perlin_rl.experiments import sweep
+from perlin_rl.experiments.sweep import runner
 
 if __name__ == "__main__":
     # The CLI looks `train` and `run_sweep` up when it runs, so this swaps the training for a
     # sleep.
-    sweep.train = partial(sweep.train, run_fn=slow_run)
-    sweep.run_sweep = partial(sweep.run_sweep, run_fn=slow_run)
+    runner.train = partial(runner.train, run_fn=slow_run)
+    runner.run_sweep = partial(runner.run_sweep, run_fn=slow_run)
     sys.exit(cli.main())  # as the console script calls it: the arguments from sys.argv

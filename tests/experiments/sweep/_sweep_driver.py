@@ -6,7 +6,7 @@ from sweep_fakes import slow_run
 
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.sweep import run_sweep
+from perlin_rl.experiments.sweep.runner import run_sweep
 
 CONFIG = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 4}
 

@@ -7,9 +7,9 @@ import pytest
 
 from perlin_rl.experiments.config.parsing import build_sweep_config
 from perlin_rl.experiments.store.results_store import ResultsStore
-from perlin_rl.experiments.sweep import plan
+from perlin_rl.experiments.sweep.runner import plan
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 STORES = sorted((ROOT / "results").glob("*/results.sqlite"))
 
 

@@ -21,8 +21,8 @@ import numpy as np
 
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.execution import Outcome, become_worker
 from perlin_rl.experiments.store.results_store import EvalRecord
+from perlin_rl.experiments.sweep.execution import Outcome, become_worker
 
 ENGINE = "jax"
 HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"

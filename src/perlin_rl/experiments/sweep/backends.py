@@ -16,8 +16,8 @@ from typing import Any
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.engines.jax_engine import JaxBackend, check_jax_sweep
-from perlin_rl.experiments.execution import Backend, Outcome, RunFn, become_worker, execute
-from perlin_rl.experiments.ray_backend import RayBackend, check_ray_address
+from perlin_rl.experiments.sweep.execution import Backend, Outcome, RunFn, become_worker, execute
+from perlin_rl.experiments.sweep.ray_backend import RayBackend, check_ray_address
 
 OPTIONS: dict[str, tuple[str, ...]] = {
     "local": ("workers", "retry_failed"),

@@ -27,8 +27,8 @@ from rich.progress import (
 )
 
 from perlin_rl.experiments.config.run_config import RunConfig
-from perlin_rl.experiments.execution import Backend
 from perlin_rl.experiments.store.results_store import ResultsStore
+from perlin_rl.experiments.sweep.execution import Backend
 
 _POLL_SECONDS = 0.5
 # timeout(1) sends its signal to the command and then to its process group, so the driver gets

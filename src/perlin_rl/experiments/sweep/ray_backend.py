@@ -13,7 +13,7 @@ from typing import Any
 from urllib.parse import urlsplit
 
 from perlin_rl.experiments.config.run_config import RunConfig
-from perlin_rl.experiments.execution import Outcome, RunFn, execute
+from perlin_rl.experiments.sweep.execution import Outcome, RunFn, execute
 
 RAY_CONNECT_TIMEOUT = 3.0
 # What a gRPC (HTTP/2) client sends first, then an empty SETTINGS frame; an HTTP/2 server

@@ -18,19 +18,19 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from perlin_rl.experiments.backends import InlineBackend, check_backend, make_backend
 from perlin_rl.experiments.config.documents import config_hash
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.settings import RunSettings
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.driver import SweepSummary, drive, summarize
 from perlin_rl.experiments.engines.jax_engine import ENGINE as JAX_ENGINE
 from perlin_rl.experiments.engines.jax_engine import store_meta as jax_store_meta
 from perlin_rl.experiments.engines.sb3_engine import run_training
-from perlin_rl.experiments.execution import RunFn
-from perlin_rl.experiments.output_dir import left_as_found, output_dir
 from perlin_rl.experiments.store.results_store import ResultsStore, utc_now
 from perlin_rl.experiments.store.schema import SCHEMA_KEY, SCHEMA_VERSION
+from perlin_rl.experiments.sweep.backends import InlineBackend, check_backend, make_backend
+from perlin_rl.experiments.sweep.driver import SweepSummary, drive, summarize
+from perlin_rl.experiments.sweep.execution import RunFn
+from perlin_rl.experiments.sweep.output_dir import left_as_found, output_dir
 
 # Distributions whose versions a report names (what produced the numbers).
 VERSIONED = (
