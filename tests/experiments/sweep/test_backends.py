@@ -10,9 +10,9 @@ import sweep_fakes
 
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.engines.jax_engine import JaxBackend
 from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep.driver import drive
+from perlin_rl.experiments.sweep.jax_backend import JaxBackend
 from perlin_rl.experiments.sweep.ray_backend import LOOPBACK, check_ray_address, start_local_ray
 from perlin_rl.experiments.sweep.runner import plan, run_sweep
 

@@ -1,20 +1,16 @@
 """The jax engine of a sweep: an env's noises and seeds in one vmapped program, gSDE's in another.
 
-`JaxBackend` trains in one spawned process and hands each call's runs back to the sweep driver,
-which writes them to the same store and records as the SB3 backends'; the store's meta names
-the engine, so `perlin-rl report` reads its runs unchanged.
+The jax backend (`sweep.jax_backend`) runs it in one spawned process; the driver writes each
+call's runs to the same store and records as the SB3 engine's, and the store's meta names the
+engine, so `perlin-rl report` reads its runs unchanged.
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
-import sys
 import time
-import traceback
 from collections.abc import Callable, Sequence
-from multiprocessing.connection import Connection, wait
 from typing import Any
 
 import numpy as np
@@ -22,14 +18,12 @@ import numpy as np
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import EvalRecord
-from perlin_rl.experiments.sweep.execution import Outcome, become_worker
 
 ENGINE = "jax"
 HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"
 Message = tuple[Any, ...]
 """What the engine's process sends the driver: ("say", line), ("done", run_id, records,
 seconds) or ("error", traceback)."""
-ProgramsFn = Callable[[SweepConfig, Sequence[RunConfig], Callable[[Message], None]], None]
 
 
 def one_xla_device_per_core() -> None:
@@ -264,105 +258,3 @@ def _train_program(
         on_part=keep,
         on_compiled=compiled,
     )
-
-
-def _serve(
-    conn: Connection, programs: ProgramsFn, config: SweepConfig, runs: list[RunConfig]
-) -> None:
-    # The engine's process: XLA set up before jax is imported here, every message to the driver.
-    become_worker()
-    one_xla_device_per_core()
-    try:
-        programs(config, runs, conn.send)
-    except Exception:
-        conn.send(("error", traceback.format_exc()))
-    finally:
-        conn.close()
-
-
-class JaxBackend:
-    """Trains every submitted run in one spawned process, returning each call's runs as it ends.
-
-    The driver's stop (Ctrl-C, SIGTERM) kills that process, compiling or training; its
-    finished calls are kept. If it raises or dies, its runs not yet returned fail.
-
-    :param config: the sweep
-    :param programs: the function that trains the runs in the process (a module-level one)
-    """
-
-    # Every run is handed over at once: the engine groups them into its programs.
-    capacity = sys.maxsize
-    interruptible = True
-
-    def __init__(self, config: SweepConfig, programs: ProgramsFn = train_programs) -> None:
-        self._config, self._programs = config, programs
-        self._runs: dict[str, RunConfig] = {}
-        self._process: Any = None
-        self._conn: Connection | None = None
-
-    def submit(self, config: RunConfig) -> None:
-        """Queue a run; the engine's process starts at the first `wait`."""
-        self._runs[config.run_id] = config
-
-    def active(self) -> list[str]:
-        """Return the runs not yet returned."""
-        return list(self._runs)
-
-    def _start(self) -> None:
-        context = multiprocessing.get_context("spawn")
-        receiver, sender = context.Pipe(duplex=False)
-        runs = list(self._runs.values())
-        self._process = context.Process(
-            target=_serve, args=(sender, self._programs, self._config, runs), name="jax-engine"
-        )
-        self._process.start()
-        sender.close()
-        self._conn = receiver
-
-    def wait(self, timeout: float) -> list[Outcome]:
-        """Return the runs of the calls that ended, and fail the rest if the process ended."""
-        if not self._runs:
-            return []
-        if self._process is None:
-            self._start()
-        assert self._conn is not None
-        outcomes: list[Outcome] = []
-        error = None
-        wait([self._conn, self._process.sentinel], timeout)
-        # Read before draining: a process that had ended has all its messages in the pipe.
-        ended = not self._process.is_alive()
-        try:
-            while self._conn.poll():
-                message = self._conn.recv()
-                if message[0] == "say":
-                    print(message[1], file=sys.stderr, flush=True)
-                elif message[0] == "done":
-                    _, run_id, records, seconds = message
-                    self._runs.pop(run_id, None)
-                    outcomes.append(Outcome(run_id, records, None, seconds))
-                else:
-                    error = message[1]
-        except (EOFError, OSError):
-            ended = True
-        if error is not None or ended:
-            self._process.join()
-            code = self._process.exitcode
-            error = error or f"the jax engine's process ended (exit code {code}) before this run"
-            outcomes += [Outcome(run_id, None, error, None) for run_id in self._runs]
-            self._runs.clear()
-        return outcomes
-
-    def cancel(self) -> list[str]:
-        """Kill the engine's process and return the runs it had not returned."""
-        ids = list(self._runs)
-        if self._process is not None:
-            self._process.kill()
-            self._process.join()
-        self._runs.clear()
-        return ids
-
-    def close(self) -> None:
-        """Kill the engine's process if it still runs; close its pipe."""
-        self.cancel()
-        if self._conn is not None:
-            self._conn.close()

@@ -1,7 +1,7 @@
 """The one door to the backends of a sweep: which exist, the options each takes, and building one.
 
-`local` runs each run in a spawned process, `ray` as a Ray task, `jax` every run of an env in
-one vmapped program (`jax_engine`); `perlin-rl train` runs its one run in-process.
+`local` runs each run in a spawned process, `ray` as a Ray task (`ray_backend`), `jax` every
+run of an env in one vmapped program (`jax_backend`); `perlin-rl train` runs its one in-process.
 """
 
 from __future__ import annotations
@@ -15,8 +15,9 @@ from typing import Any
 
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.engines.jax_engine import JaxBackend, check_jax_sweep
+from perlin_rl.experiments.engines.jax_engine import check_jax_sweep
 from perlin_rl.experiments.sweep.execution import Backend, Outcome, RunFn, become_worker, execute
+from perlin_rl.experiments.sweep.jax_backend import JaxBackend
 from perlin_rl.experiments.sweep.ray_backend import RayBackend, check_ray_address
 
 OPTIONS: dict[str, tuple[str, ...]] = {
