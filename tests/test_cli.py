@@ -14,7 +14,7 @@ from perlin_rl.cli import main
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import ResultsStore
-from perlin_rl.experiments.sweep.runner import plan
+from perlin_rl.experiments.sweep.planning import plan
 
 MC = "MountainCarContinuous-v0"
 SWEEP = ["sweep", "--env", MC, "--noises", "white", "--seeds", "1"]

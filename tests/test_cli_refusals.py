@@ -12,7 +12,7 @@ from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.store.schema import SCHEMA_VERSION
-from perlin_rl.experiments.sweep.runner import plan
+from perlin_rl.experiments.sweep.planning import plan
 
 MC = "MountainCarContinuous-v0"
 BUDGET = ["--timesteps", "2048", "--set", "eval_every=2048", "--set", "eval_episodes=1"]

@@ -12,7 +12,7 @@ from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
 from perlin_rl.experiments.store.schema import SCHEMA_VERSION, DamagedStoreError, NewerStoreError
-from perlin_rl.experiments.sweep.runner import plan
+from perlin_rl.experiments.sweep.planning import plan
 
 MC = "MountainCarContinuous-v0"
 CONFIG = {"envs": [MC], "noises": ["white"], "seeds": 1}

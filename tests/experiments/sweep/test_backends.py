@@ -13,8 +13,9 @@ from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep.driver import drive
 from perlin_rl.experiments.sweep.jax_backend import JaxBackend
+from perlin_rl.experiments.sweep.planning import plan
 from perlin_rl.experiments.sweep.ray_backend import LOOPBACK, check_ray_address, start_local_ray
-from perlin_rl.experiments.sweep.runner import plan, run_sweep
+from perlin_rl.experiments.sweep.runner import run_sweep
 
 # A tiny real sweep: 2 noises x 2 seeds, 2048 steps of PPO with short rollouts.
 TINY = {

@@ -7,7 +7,7 @@ import pytest
 
 from perlin_rl.experiments.config.parsing import build_sweep_config
 from perlin_rl.experiments.store.results_store import ResultsStore
-from perlin_rl.experiments.sweep.runner import plan
+from perlin_rl.experiments.sweep.planning import plan
 
 ROOT = Path(__file__).resolve().parents[3]
 STORES = sorted((ROOT / "results").glob("*/results.sqlite"))

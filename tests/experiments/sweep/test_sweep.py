@@ -15,7 +15,8 @@ from _sweep_driver import CONFIG as DRIVER_CONFIG
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
-from perlin_rl.experiments.sweep.runner import plan, run_sweep
+from perlin_rl.experiments.sweep.planning import plan
+from perlin_rl.experiments.sweep.runner import run_sweep
 
 GRID = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 2}
 HERE = Path(__file__).parent
