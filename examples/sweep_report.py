@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.report import write_report
+from perlin_rl.experiments.report.writer import write_report
 from perlin_rl.experiments.sweep.runner import run_sweep
 
 

@@ -235,7 +235,7 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_report(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.report import write_report
+    from perlin_rl.experiments.report.writer import write_report
 
     print(write_report(args.dir, reps=args.reps))
     return 0

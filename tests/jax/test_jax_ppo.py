@@ -11,7 +11,7 @@ import pytest
 
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.engines.jax_engine import lane_records, policy_std, train_programs
-from perlin_rl.experiments.report import write_report
+from perlin_rl.experiments.report.writer import write_report
 from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep.runner import run_sweep
 from perlin_rl.jax.ppo.algorithm import TrainStats, count_step

@@ -38,7 +38,7 @@ def run_demo(out: str | Path = "demo-out", workers: int | None = None) -> Path:
     :param workers: runs at once, None = the CPU count
     :return: the path of the report
     """
-    from perlin_rl.experiments.report import write_report
+    from perlin_rl.experiments.report.writer import write_report
     from perlin_rl.experiments.sweep.output_dir import output_dir
     from perlin_rl.experiments.sweep.runner import run_sweep
     from perlin_rl.figures.box_figure import write_box_figure

@@ -5,8 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perlin_rl.experiments.report import write_report
-from perlin_rl.experiments.report_tables import final_scores
+from perlin_rl.experiments.report.tables import final_scores
+from perlin_rl.experiments.report.writer import write_report
 from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
 from perlin_rl.metrics.statistics import iqm
 

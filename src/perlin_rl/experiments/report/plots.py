@@ -15,7 +15,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import EngFormatter
 
-from perlin_rl.experiments.report_tables import EnvTable
+from perlin_rl.experiments.report.tables import EnvTable
 from perlin_rl.metrics.statistics import iqm_curve_ci, mean_se
 
 PANELS_PER_PAGE = 12

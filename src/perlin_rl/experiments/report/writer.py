@@ -14,13 +14,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from perlin_rl.experiments.report_figures import (
+from perlin_rl.experiments.report.plots import (
     pages,
     plot_curves,
     plot_msj,
     plot_normalized,
 )
-from perlin_rl.experiments.report_tables import (
+from perlin_rl.experiments.report.tables import (
     EnvTable,
     env_table,
     final_scores,
