@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.report.writer import write_report
-from perlin_rl.experiments.sweep.runner import run_sweep
+from perlin_rl.experiments import SweepConfig, run_sweep, write_report
 
 
 def main() -> None:
