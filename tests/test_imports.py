@@ -310,8 +310,21 @@ LAYERS = {
 }
 
 
-def _layer(module: str) -> tuple[str, int]:
-    for package, layer in LAYERS.items():
+# docs/architecture.md's data flow of a sweep, as layers inside experiments/: what to run and
+# what came of it (config, store) at the bottom, what reads them (the engines, the report), the
+# sweep that drives the engines, and the demo over all of it.
+EXPERIMENTS_LAYERS = {
+    "perlin_rl.experiments.config": 1,
+    "perlin_rl.experiments.store": 1,
+    "perlin_rl.experiments.engines": 2,
+    "perlin_rl.experiments.report": 2,
+    "perlin_rl.experiments.sweep": 3,
+    "perlin_rl.experiments.demo": 4,
+}
+
+
+def _layer(module: str, layers: dict[str, int] = LAYERS) -> tuple[str, int]:
+    for package, layer in layers.items():
         if module == package or module.startswith(package + "."):
             return package, layer
     return "perlin_rl", 0
@@ -325,4 +338,21 @@ def test_no_package_imports_one_of_its_layer_or_above():
             target, target_layer = _layer(source)
             if target != package and target_layer >= max(layer, 1):
                 wrong.append(f"{module} imports {source}")
+    assert wrong == []
+
+
+def test_the_harness_imports_along_the_data_flow():
+    imports = _imports_of_the_package()
+    harness = [module for module in imports if module.startswith("perlin_rl.experiments.")]
+    assert [m for m in harness if _layer(m, EXPERIMENTS_LAYERS)[1] == 0] == []
+    wrong = []
+    for module in harness:
+        package, layer = _layer(module, EXPERIMENTS_LAYERS)
+        for source, _ in imports[module]:
+            if source == "perlin_rl.experiments":  # the names it hands on are for users
+                wrong.append(f"{module} imports {source}")
+            elif source.startswith("perlin_rl.experiments."):
+                target, target_layer = _layer(source, EXPERIMENTS_LAYERS)
+                if target != package and target_layer >= layer:
+                    wrong.append(f"{module} imports {source}")
     assert wrong == []
