@@ -94,11 +94,12 @@ TINY = [
         ),
         (
             [*SWEEP, "--backend", "jax", "--ray-address", "127.0.0.1:1"],
-            "the jax backend does not take --ray-address; choose a backend that does: ray",
+            # The jax engine takes a Ray cluster: its address is checked first.
+            "Ray address '127.0.0.1:1' does not answer",
         ),
         (
             [*SWEEP, "--ray-address", "127.0.0.1:1"],
-            "the local backend does not take --ray-address; choose a backend that does: ray",
+            "the local backend does not take --ray-address; choose a backend that does: ray, jax",
         ),
         ([*SWEEP, "--backend", "foo"], "unknown backend 'foo'; choose one of: local, ray, jax"),
         (

@@ -57,3 +57,14 @@ def one_then_raising_programs(
     send(("say", "fake engine: first call done"))
     send(("done", runs[0].run_id, expected_records(runs[0]), 1.0))
     raise RuntimeError("the program diverged on purpose")
+
+
+def devices_checking_programs(
+    config: SweepConfig, runs: Sequence[RunConfig], send: Callable[[tuple], None]
+) -> None:
+    # A jax engine's programs that return every run if XLA was set up with 2 CPU devices.
+    if "--xla_force_host_platform_device_count=2" not in os.environ.get("XLA_FLAGS", ""):
+        raise RuntimeError(f"XLA_FLAGS without 2 devices: {os.environ.get('XLA_FLAGS')!r}")
+    send(("say", f"fake engine: {len(runs)} runs"))
+    for run in runs:
+        send(("done", run.run_id, expected_records(run), 1.0))

@@ -12,7 +12,7 @@ from perlin_rl.experiments.config import SweepConfig
 from perlin_rl.experiments.config_parsing import validate
 from perlin_rl.experiments.driver import drive
 from perlin_rl.experiments.jax_engine import JaxBackend
-from perlin_rl.experiments.ray_backend import LOOPBACK, check_ray_address, start_local_ray
+from perlin_rl.experiments.ray_backend import LOOPBACK, check_ray_address
 from perlin_rl.experiments.store import ResultsStore
 from perlin_rl.experiments.sweep import plan, run_sweep
 
@@ -26,15 +26,6 @@ TINY = {
     "eval_episodes": 1,
     "algo_kwargs": {"n_steps": 128, "batch_size": 64},
 }
-
-
-@pytest.fixture(scope="session")
-def local_ray():
-    start_local_ray(num_cpus=2)
-    import ray
-
-    yield ray
-    ray.shutdown()
 
 
 def records_by_run(out) -> dict[str, list[tuple]]:

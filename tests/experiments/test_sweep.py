@@ -119,7 +119,7 @@ def test_a_second_driver_on_the_same_dir_is_refused(tmp_path):
         ({"backend": "slurm"}, "unknown backend 'slurm'; choose one of: local, ray, jax"),
         (
             {"ray_address": "127.0.0.1:1"},
-            "the local backend does not take --ray-address; choose a backend that does: ray",
+            "the local backend does not take --ray-address; choose a backend that does: ray, jax",
         ),
         (
             {"backend": "jax", "workers": 3},
@@ -127,7 +127,7 @@ def test_a_second_driver_on_the_same_dir_is_refused(tmp_path):
         ),
         (
             {"backend": "jax", "ray_address": "127.0.0.1:1"},
-            "the jax backend does not take --ray-address",
+            "Ray address '127.0.0.1:1' does not answer",
         ),
         # Item 3 of issue 28: the jax engine's own checks run before the store is created.
         ({"backend": "jax", "envs": ["Pendulum-v1"]}, "'Pendulum-v1' has no JAX version"),

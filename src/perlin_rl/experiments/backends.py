@@ -21,8 +21,9 @@ from perlin_rl.experiments.ray_backend import RayBackend, check_ray_address
 OPTIONS: dict[str, tuple[str, ...]] = {
     "local": ("workers", "retry_failed"),
     "ray": ("workers", "ray_address", "retry_failed"),
-    # XLA's devices, not a number of workers, set how many lanes run at once.
-    "jax": ("retry_failed",),
+    # XLA's devices, not a number of workers, set how many lanes run at once; on a Ray
+    # cluster each call of lanes is a task on one whole node.
+    "jax": ("ray_address", "retry_failed"),
 }
 """The options of `run_sweep` that each backend honours; it refuses the others."""
 BACKENDS: tuple[str, ...] = tuple(OPTIONS)
@@ -208,11 +209,16 @@ def make_backend(
     :param workers: runs at once (> 0); None = the CPU count (local) or the cluster's CPUs (ray)
     :param run_fn: the function that trains one run (local and ray; jax trains its programs)
     :param out: the output dir
-    :param ray_address: the Ray cluster (ray only)
+    :param ray_address: the Ray cluster (ray; jax: its calls as Ray tasks there)
     :return: the backend
     """
     if name == "local":
         return LocalBackend(workers or os.cpu_count() or 1, run_fn, out)
     if name == "ray":
         return RayBackend(workers, run_fn, out, ray_address)
+    if ray_address is not None:
+        from perlin_rl.experiments.jax_ray import JaxRayBackend
+        from perlin_rl.jax.ppo.trainer import MAX_LANES
+
+        return JaxRayBackend(config, ray_address, MAX_LANES)
     return JaxBackend(config)

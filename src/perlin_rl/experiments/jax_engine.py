@@ -148,11 +148,14 @@ def check_jax_sweep(config: SweepConfig) -> None:
             )
 
 
-def store_meta() -> dict[str, str]:
+def store_meta(ray_address: str | None = None) -> dict[str, str]:
     """Return what the store's meta says of the engine: its name and XLA's devices.
 
+    :param ray_address: the Ray cluster whose tasks train the calls; None = this machine
     :return: {"engine": "jax", "devices": e.g. "2 x cpu (cpu)"}
     """
+    if ray_address is not None:
+        return {"engine": ENGINE, "devices": f"Ray tasks of a whole node each at {ray_address}"}
     one_xla_device_per_core()
     import jax
 
@@ -161,7 +164,7 @@ def store_meta() -> dict[str, str]:
     return {"engine": ENGINE, "devices": f"{len(devices)} x {', '.join(kinds)}"}
 
 
-def _programs(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:
+def program_groups(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:
     """Split one env's runs into the compiled programs that train them: noises, then gSDE.
 
     gSDE's actor, exploration and PPO settings (its preset column) differ from the noises',
@@ -192,7 +195,7 @@ def train_programs(
 
     progress = {"done": 0, "total": len(runs)}
     for env in dict.fromkeys(run.env for run in runs):
-        for program in _programs([run for run in runs if run.env == env]):
+        for program in program_groups([run for run in runs if run.env == env]):
             _train_program(train_many, config, program, send, progress)
 
 

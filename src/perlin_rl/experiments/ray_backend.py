@@ -112,6 +112,31 @@ def start_local_ray(num_cpus: int) -> None:
         )
 
 
+def connect_ray(address: str | None, num_cpus: int) -> tuple[ModuleType, bool]:
+    """Join the Ray at `address`, or the one this process initialised, or start a local one.
+
+    :param address: a Ray cluster's address; None = the Ray already initialised here, else a
+        local Ray on 127.0.0.1 (`start_local_ray`)
+    :param num_cpus: the CPUs of a local Ray started here
+    :return: the ray module, and whether this call initialised it (its caller shuts it down)
+    :raises ValueError: if nothing answers at the address as a Ray server
+    """
+    ray = _import_ray(local=address is None)
+    if ray.is_initialized():
+        return ray, False
+    if address is None:
+        start_local_ray(num_cpus)
+        return ray, True
+    check_ray_address(address)
+    try:
+        ray.init(
+            address=address, include_dashboard=False, log_to_driver=False, configure_logging=False
+        )
+    except ConnectionError as error:
+        raise ValueError(f"cannot connect to Ray at {address!r}: {error}") from None
+    return ray, True
+
+
 class RayBackend:
     """Runs each config as a Ray task with one CPU.
 
@@ -130,22 +155,8 @@ class RayBackend:
     def __init__(
         self, workers: int | None, run_fn: RunFn, out: Path | None, address: str | None = None
     ) -> None:
-        ray = _import_ray(local=address is None)
+        ray, self._owns = connect_ray(address, workers or os.cpu_count() or 1)
         self._ray = ray
-        self._owns = not ray.is_initialized()
-        if self._owns and address is None:
-            start_local_ray(workers or os.cpu_count() or 1)
-        elif self._owns:
-            check_ray_address(address)
-            try:
-                ray.init(
-                    address=address,
-                    include_dashboard=False,
-                    log_to_driver=False,
-                    configure_logging=False,
-                )
-            except ConnectionError as error:
-                raise ValueError(f"cannot connect to Ray at {address!r}: {error}") from None
         self.capacity = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         self._task = ray.remote(num_cpus=1, max_retries=0)(execute)
         self._run_fn, self._out = run_fn, out

@@ -197,7 +197,8 @@ def run_sweep(
         tasks) or "jax" (the jax engine: each env's runs vmapped in one program)
     :param workers: runs at once (> 0; local and ray); None = the CPU count, or the Ray
         cluster's CPUs
-    :param ray_address: an existing Ray cluster (ray only); None = a local Ray
+    :param ray_address: an existing Ray cluster (ray; jax: each call of lanes a task there);
+        None = a local Ray (ray), this machine (jax)
     :param retry_failed: rerun the runs that failed before
     :param run_fn: the function that trains one run (a module-level function; local and ray)
     :return: what the store holds afterwards
@@ -213,7 +214,7 @@ def run_sweep(
             _check_engine(store, out, backend)
             todo = plan(store, config, retry_failed, rows)
             if backend == JAX_ENGINE:
-                store.set_meta(jax_store_meta())
+                store.set_meta(jax_store_meta(ray_address))
             total = len(store.runs())
             print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
             found.keep()
