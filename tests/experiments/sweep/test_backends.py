@@ -14,7 +14,7 @@ from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep.driver import drive
 from perlin_rl.experiments.sweep.jax_backend import JaxBackend
 from perlin_rl.experiments.sweep.planning import plan
-from perlin_rl.experiments.sweep.ray_backend import LOOPBACK, check_ray_address, start_local_ray
+from perlin_rl.experiments.sweep.ray_backend import LOOPBACK, check_ray_address
 from perlin_rl.experiments.sweep.runner import run_sweep
 
 # A tiny real sweep: 2 noises x 2 seeds, 2048 steps of PPO with short rollouts.
@@ -27,15 +27,6 @@ TINY = {
     "eval_episodes": 1,
     "algo_kwargs": {"n_steps": 128, "batch_size": 64},
 }
-
-
-@pytest.fixture(scope="session")
-def local_ray():
-    start_local_ray(num_cpus=2)
-    import ray
-
-    yield ray
-    ray.shutdown()
 
 
 def records_by_run(out) -> dict[str, list[tuple]]:
