@@ -1,14 +1,20 @@
+import warnings
+
 import numpy as np
 import pytest
 from rliable import metrics
 from scipy import stats
 
 from perlin_rl.metrics.statistics import (
+    fisher_exact,
+    holm,
     iqm,
     iqm_ci,
     iqm_curve_ci,
+    mcnemar_exact,
     mean_se,
     normalize_to_best,
+    sign_test,
     solve_rate_ci,
 )
 
@@ -87,6 +93,14 @@ def test_mean_and_standard_error():
     assert se == pytest.approx([1.0 / np.sqrt(3), 0.0])
 
 
+def test_the_mean_of_a_method_that_never_ran_is_nan_without_a_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mean, se = mean_se(np.array([[np.nan, np.nan], [1.0, 3.0]]), axis=1)
+    assert np.isnan(mean[0]) and se[0] == 0.0
+    assert (mean[1], se[1]) == pytest.approx((2.0, 1.0))
+
+
 def test_solve_rate_has_wilsons_interval():
     rate, low, high = solve_rate_ci(0, 3)
     assert (rate, low) == (0.0, 0.0)
@@ -98,3 +112,60 @@ def test_solve_rate_has_wilsons_interval():
     assert low < 0.7 < high
     with pytest.raises(ValueError, match="need 0 <= solved <= runs and runs > 0, got 4 of 3"):
         solve_rate_ci(4, 3)
+
+
+def test_mcnemar_exact_counts_the_discordant_pairs_only():
+    # results.md's physics checks: 4 discordant seeds to 0 give 0.125, 3 to 0 give 0.25.
+    contacts = np.array([True, True, True, True])
+    assert mcnemar_exact(contacts, ~contacts) == (4, 0, pytest.approx(0.125))
+    hidden = np.array([False, False, False, True])
+    assert mcnemar_exact(contacts, hidden) == (3, 0, pytest.approx(0.25))
+    # Concordant pairs change nothing: 10 to 0 among 50 seeds is 2 * 0.5**10.
+    first = np.r_[np.ones(10, bool), np.zeros(30, bool), np.ones(10, bool)]
+    second = np.r_[np.zeros(40, bool), np.ones(10, bool)]
+    assert mcnemar_exact(first, second) == (10, 0, pytest.approx(2 * 0.5**10))
+    assert mcnemar_exact(first, first) == (0, 0, 1.0)
+    with pytest.raises(ValueError, match="takes booleans"):
+        mcnemar_exact(np.array([1, 0]), np.array([0, 1]))
+
+
+def test_sign_test_drops_ties_and_is_the_two_sided_binomial():
+    first = np.array([3.0, 2.0, 5.0, 1.0, 4.0, 4.0])
+    second = np.array([1.0, 2.0, 4.0, 0.0, 6.0, 4.0])
+    wins, losses, p = sign_test(first, second)
+    assert (wins, losses) == (3, 1)
+    assert p == pytest.approx(stats.binomtest(3, 4, 0.5).pvalue)
+    assert p == pytest.approx(2 * (1 + 4) / 16)  # two-sided: P(X <= 1) + P(X >= 3) of Bin(4, 1/2)
+    assert sign_test(first, first) == (0, 0, 1.0)
+    with pytest.raises(ValueError, match="one shape"):
+        sign_test(np.zeros(3), np.zeros(4))
+    with pytest.raises(ValueError, match="NaN"):
+        sign_test(np.array([1.0, np.nan]), np.zeros(2))
+
+
+def test_holm_on_a_known_family():
+    p = np.array([0.01, 0.04, 0.03, 0.005])
+    # Sorted 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1: 0.02, 0.03, 0.06, 0.04 -> monotone 0.06.
+    assert holm(p) == pytest.approx([0.03, 0.06, 0.06, 0.02])
+    assert holm(np.array([0.5, 0.9])) == pytest.approx([1.0, 1.0])  # capped at 1
+    with_gap = holm(np.array([0.01, np.nan, 0.04]))
+    assert np.isnan(with_gap[1]) and with_gap[[0, 2]] == pytest.approx([0.02, 0.04])
+    assert holm(np.array([])).shape == (0,)
+
+
+def test_holm_agrees_with_statsmodels():
+    multitest = pytest.importorskip("statsmodels.stats.multitest")
+    p = np.random.default_rng(4).uniform(0, 0.2, size=21)
+    expected = multitest.multipletests(p, method="holm")[1]
+    assert holm(p) == pytest.approx(expected)
+
+
+def test_fisher_exact_is_scipys_two_sided_test():
+    # The engines table of results.md: SB3's HalfBeta 6 of 6 against the jax engine's 10 of 50.
+    assert fisher_exact(6, 6, 10, 50) == pytest.approx(0.00025, abs=5e-6)
+    for counts in [(3, 8, 1, 4), (0, 4, 22, 50), (5, 5, 5, 5)]:
+        a, n, b, m = counts
+        expected = stats.fisher_exact([[a, n - a], [b, m - b]]).pvalue
+        assert fisher_exact(*counts) == pytest.approx(expected)
+    with pytest.raises(ValueError, match="got 5 of 4"):
+        fisher_exact(5, 4, 0, 3)

@@ -13,7 +13,18 @@ from perlin_rl.metrics.smoothness import ACTION_KINDS, ActionKind, JerkMeter, me
 # The statistics pull in rliable (about 2 s of imports, and the `experiments` extra); they load
 # on first use so that the noise processes and the SB3 integration, which need only the jerk,
 # start fast and install light.
-_STATISTICS = ("iqm", "iqm_ci", "iqm_curve_ci", "mean_se", "normalize_to_best", "solve_rate_ci")
+_STATISTICS = (
+    "fisher_exact",
+    "holm",
+    "iqm",
+    "iqm_ci",
+    "iqm_curve_ci",
+    "mcnemar_exact",
+    "mean_se",
+    "normalize_to_best",
+    "sign_test",
+    "solve_rate_ci",
+)
 
 __all__ = [
     "ACTION_KINDS",

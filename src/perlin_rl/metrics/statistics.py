@@ -1,7 +1,9 @@
 """Aggregate statistics of RL results as the paper reports them, built on rliable.
 
-IQM with stratified-bootstrap confidence intervals, scores normalised to the best noise, and
-mean with standard error; pure functions of numpy arrays of shape (runs, ...).
+IQM with stratified-bootstrap confidence intervals, scores normalised to the best noise, mean
+with standard error, and the exact tests that compare noises (the sign test and McNemar's on
+runs paired by seed, Fisher's on unpaired ones, Holm's correction); pure functions of numpy
+arrays of shape (runs, ...).
 """
 
 from __future__ import annotations
@@ -134,13 +136,14 @@ def mean_se(values: np.ndarray, axis: int = -1) -> tuple[np.ndarray, np.ndarray]
 
     :param values: any array
     :param axis: the axis to aggregate
-    :return: (mean, SE); SE is 0 where only one value is present
+    :return: (mean, SE); SE is 0 where at most one value is present, the mean NaN where none is
     """
     values = np.asarray(values, dtype=float)
     count = np.sum(~np.isnan(values), axis=axis)
-    mean = np.nanmean(values, axis=axis)
     with warnings.catch_warnings():
+        # All-NaN slices (a method that ran on no task) give NaN, without numpy's warning.
         warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(values, axis=axis)
         std = np.nanstd(values, axis=axis, ddof=1)
     se = np.where(count > 1, std / np.sqrt(np.maximum(count, 1)), 0.0)
     return mean, se
@@ -163,6 +166,87 @@ def solve_rate_ci(solved: int, runs: int, confidence: float = 0.95) -> tuple[flo
         raise ValueError(f"need 0 <= solved <= runs and runs > 0, got {solved} of {runs}")
     interval = binomtest(solved, runs).proportion_ci(confidence, method="wilson")
     return solved / runs, float(interval.low), float(interval.high)
+
+
+def sign_test(first: np.ndarray, second: np.ndarray) -> tuple[int, int, float]:
+    """Test paired scores with the exact two-sided sign test (ties dropped).
+
+    The pairs where the two differ are a binomial sample at 1/2 under the null hypothesis that
+    neither tends to be the larger.
+
+    :param first: shape (pairs,), e.g. one noise's final return per seed
+    :param second: shape (pairs,), the other noise's on the same seeds
+    :return: (pairs where first is larger, pairs where second is larger, exact p); p is 1.0
+        when no pair differs
+    """
+    from scipy.stats import binomtest
+
+    first, second = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    if first.ndim != 1 or first.shape != second.shape:
+        raise ValueError(
+            f"need two arrays of paired scores of one shape (pairs,), got {first.shape} "
+            f"and {second.shape}"
+        )
+    if np.isnan(first).any() or np.isnan(second).any():
+        raise ValueError("paired scores must not be NaN; drop the pairs that lack a score")
+    wins, losses = int(np.sum(first > second)), int(np.sum(first < second))
+    if wins + losses == 0:
+        return 0, 0, 1.0
+    return wins, losses, float(binomtest(wins, wins + losses, 0.5).pvalue)
+
+
+def mcnemar_exact(first: np.ndarray, second: np.ndarray) -> tuple[int, int, float]:
+    """McNemar's exact test of paired successes: the sign test on the discordant pairs.
+
+    :param first: shape (pairs,), booleans: did the run succeed (e.g. per seed)
+    :param second: shape (pairs,), booleans of the other arm on the same seeds
+    :return: (pairs where only first succeeded, pairs where only second did, exact two-sided
+        p); 4 to 0 gives 0.125, 3 to 0 0.25
+    """
+    first, second = np.asarray(first), np.asarray(second)
+    for values in (first, second):
+        if values.dtype != np.bool_:
+            raise ValueError(f"McNemar's test takes booleans (success per run), got {values.dtype}")
+    return sign_test(first.astype(float), second.astype(float))
+
+
+def holm(p_values: np.ndarray) -> np.ndarray:
+    """Holm's step-down adjustment of a family of p-values (family-wise error control).
+
+    The i-th smallest of m p-values is multiplied by m - i + 1 (i from 1), then made
+    non-decreasing in that order and capped at 1; a test stands at level alpha where its
+    adjusted p is below alpha. NaN entries are not tests: they stay NaN and do not count in m.
+
+    :param p_values: shape (tests,)
+    :return: the adjusted p-values, same shape and order
+    """
+    p_values = np.asarray(p_values, dtype=float)
+    if p_values.ndim != 1:
+        raise ValueError(f"p_values must have shape (tests,), got {p_values.shape}")
+    adjusted = np.full_like(p_values, np.nan)
+    tested = np.flatnonzero(~np.isnan(p_values))
+    order = tested[np.argsort(p_values[tested], kind="stable")]
+    factors = len(order) - np.arange(len(order))
+    adjusted[order] = np.minimum(np.maximum.accumulate(p_values[order] * factors), 1.0)
+    return adjusted
+
+
+def fisher_exact(successes: int, runs: int, other_successes: int, other_runs: int) -> float:
+    """Fisher's exact two-sided test of two success rates of unpaired runs.
+
+    :param successes: successes of the first group
+    :param runs: runs of the first group (> 0)
+    :param other_successes: successes of the second group
+    :param other_runs: runs of the second group (> 0)
+    :return: the two-sided p-value of scipy's `fisher_exact` on the 2 x 2 table
+    """
+    from scipy.stats import fisher_exact as scipy_fisher_exact
+
+    for solved, total in ((successes, runs), (other_successes, other_runs)):
+        if total <= 0 or not 0 <= solved <= total:
+            raise ValueError(f"need 0 <= successes <= runs and runs > 0, got {solved} of {total}")
+    table = [[successes, runs - successes], [other_successes, other_runs - other_successes]]
+    return float(scipy_fisher_exact(table).pvalue)
 
 
 def _as_runs_by_tasks(scores: np.ndarray) -> np.ndarray:
