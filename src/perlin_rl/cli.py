@@ -235,9 +235,31 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_report(args: argparse.Namespace) -> int:
-    from perlin_rl.experiments.report import write_report
+    if args.figure is None:
+        if len(args.dirs) > 1 or args.against or args.to is not None:
+            raise ValueError(
+                f"the sweep report reads one DIR and writes into it, got {len(args.dirs)} DIRs"
+                f"{', --against' if args.against else ''}{', --to' if args.to else ''}; "
+                "choose one of: --figure 7, 8, 9 to read several"
+            )
+        from perlin_rl.experiments.report import write_report
 
-    print(write_report(args.dir, reps=args.reps))
+        print(write_report(args.dirs[0], reps=args.reps))
+        return 0
+    if args.against and args.figure != "7":
+        raise ValueError(f"--against is for --figure 7 only, got --figure {args.figure}")
+    if args.figure == "7":
+        from perlin_rl.experiments.report_paired import write_figure7
+
+        print(write_figure7(args.dirs, args.against, args.to, reps=args.reps))
+    elif args.figure == "8":
+        from perlin_rl.experiments.report_suites import write_figure8
+
+        print(write_figure8(args.dirs, args.to, reps=args.reps))
+    else:
+        from perlin_rl.experiments.report_suites import write_figure9
+
+        print(write_figure9(args.dirs, args.to))
     return 0
 
 
@@ -247,11 +269,28 @@ def _add_report(subparsers: argparse._SubParsersAction) -> None:
         help="write DIR/report.md and DIR/figures/ from a results store",
         description="Tables (IQM and 95% stratified-bootstrap CIs of final return, success "
         "and MSJ per env and noise), learning curves, MSJ bars and per-suite normalised "
-        "returns, from DIR/results.sqlite alone.",
+        "returns, from DIR/results.sqlite alone. With --figure, the analysis of a figure "
+        "from one or more stores: 7 (the mazes: per arm success, exact McNemar tests by seed "
+        "with Holm's correction, Fisher's tests --against another engine), 8 (per task IQM "
+        "and sign tests by seed) or 9 (returns normalised to the best noise per suite and "
+        "over suites), written to TO/figureN.md.",
     )
-    parser.add_argument("dir", help="output dir of a sweep or train run")
+    parser.add_argument("dirs", nargs="+", metavar="DIR", help="output dir of a sweep or train run")
     parser.add_argument(
         "--reps", type=int, default=2000, help="bootstrap replications (default 2000)"
+    )
+    parser.add_argument(
+        "--figure", choices=("7", "8", "9"), help="the analysis of a figure over the DIRs"
+    )
+    parser.add_argument(
+        "--against",
+        nargs="+",
+        default=[],
+        metavar="DIR",
+        help="with --figure 7: another engine's stores of the same mazes (Fisher's tests)",
+    )
+    parser.add_argument(
+        "--to", metavar="DIR", help="with --figure: the dir to write into (default: the first DIR)"
     )
     parser.set_defaults(func=_run_report)
 
