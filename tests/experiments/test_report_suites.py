@@ -12,13 +12,13 @@ from perlin_rl.experiments.report_suites import (
     FIGURE9_NAME,
     FIGURE9_PNG,
     OVER_SUITES,
+    ordered_scores,
     pair_tests,
     suite_aggregate,
     task_estimates,
     write_figure8,
     write_figure9,
 )
-from perlin_rl.experiments.report_tables import final_scores
 from perlin_rl.experiments.store import EvalRecord, ResultsStore
 
 SEEDS = range(5)
@@ -77,7 +77,7 @@ def stores(tmp_path_factory):
 
 
 def test_task_estimates_are_iqms_over_seeds(stores):
-    scores = final_scores(load_stores(stores).records)
+    scores = ordered_scores(load_stores(stores))
     estimates = task_estimates(scores, reps=50, seed=0).set_index(["env", "noise"])
     assert len(estimates) == 9
     perlin = estimates.loc[("dmc/a", "perlin"), "estimate"]
@@ -87,7 +87,7 @@ def test_task_estimates_are_iqms_over_seeds(stores):
 
 
 def test_pairs_of_noises_are_sign_tested_per_task_with_holm(stores):
-    tests = pair_tests(final_scores(load_stores(stores).records))
+    tests = pair_tests(ordered_scores(load_stores(stores)))
     dmc_a = tests[tests["env"] == "dmc/a"].set_index(["first", "second"])
     assert list(dmc_a.index) == [("perlin", "white"), ("perlin", "pink"), ("white", "pink")]
     row = dmc_a.loc[("perlin", "white")]
@@ -106,7 +106,7 @@ def test_pairs_of_noises_are_sign_tested_per_task_with_holm(stores):
 
 
 def test_the_aggregate_normalises_per_task_then_averages_suites(stores):
-    scores = final_scores(load_stores(stores).records)
+    scores = ordered_scores(load_stores(stores))
     normalised, aggregate = suite_aggregate(scores)
     best = {env: max(v.values()) + 0.2 for (_, env), v in RETURNS.items()}
     assert normalised.loc["dmc/a", "white"] == pytest.approx(5.2 / best["dmc/a"])
@@ -138,6 +138,10 @@ def test_write_figures_8_and_9_and_the_cli(stores, tmp_path, capsys):
     assert "| mountaincar (not in the aggregate) | 1 | 0.000 ± n/a | 1.000 ± n/a | n/a |" in text
     assert "| dmc | 2 |" in text and "(of 1)" in text
     assert f"| {OVER_SUITES} | 2 |" in text
+    # Tasks and noises in the order the sweeps planned them.
+    assert "| suite | tasks (suites) | perlin | white | pink |" in text
+    tasks = [line.split(" | ")[0] for line in text.splitlines() if line.startswith("| dmc/")]
+    assert tasks == ["| dmc/a", "| dmc/b"]
     out = tmp_path / "cli"
     assert main(["report", *map(str, stores), "--figure", "9", "--to", str(out)]) == 0
     assert capsys.readouterr().out.strip() == str(out / FIGURE9_NAME)

@@ -29,6 +29,17 @@ FIGURE9_PNG = "figure9.png"
 FAMILY_ALPHA = 0.05
 
 
+def ordered_scores(stores: StoreSet) -> pd.DataFrame:
+    """Return the rows of `final_scores`, one per run, in the stores' planning order.
+
+    :param stores: the runs of `load_stores`
+    :return: the scores; tasks and noises appear in the order the sweeps planned them
+    """
+    order = {run_id: i for i, run_id in enumerate(stores.runs["run_id"])}
+    scores = final_scores(stores.records)
+    return scores.sort_values("run_id", key=lambda ids: ids.map(order)).reset_index(drop=True)
+
+
 def _noises(scores: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(scores["noise"]))
 
@@ -101,7 +112,7 @@ def figure8_lines(stores: StoreSet, reps: int = 2000, seed: int = 0) -> list[str
     """
     if stores.runs.empty:
         return ["No run is complete yet: nothing to report.", ""]
-    scores = final_scores(stores.records)
+    scores = ordered_scores(stores)
     estimates = task_estimates(scores, reps, seed)
     tests = pair_tests(scores)
     lines = []
@@ -204,7 +215,7 @@ def figure9_lines(stores: StoreSet, figures: Path) -> list[str]:
     """
     if stores.runs.empty:
         return ["No run is complete yet: nothing to report.", ""]
-    scores = final_scores(stores.records)
+    scores = ordered_scores(stores)
     noises = _noises(scores)
     normalised, aggregate = suite_aggregate(scores)
     rows = []
