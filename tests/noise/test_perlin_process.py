@@ -1,5 +1,6 @@
 """The Perlin process: N(0, 1) marginals, smoothness knob, independent streams, resets."""
 
+import hashlib
 import itertools
 import math
 
@@ -160,3 +161,115 @@ def test_restart_never_state_round_trips():
 def test_unknown_restart_names_the_modes():
     with pytest.raises(ValueError, match="unknown restart 'always'; choose one of: episode, never"):
         make_noise("perlin", 2, restart="always")
+
+
+def _episodes(kind, params, progress=None, steps=300):
+    # 3 envs x 2 dims, seed 7, resets at steps 40, 95, 130 and 260; `progress` maps a step to
+    # the progress_remaining set before it.
+    proc = make_noise(kind, (3, 2), seed=7, **params)
+    rows = []
+    for t in range(steps):
+        if progress and t in progress:
+            proc.set_progress(progress[t])
+        rows.append(proc.sample().copy())
+        if t in (40, 95, 130, 260):
+            proc.reset([0] if t % 2 == 0 else [1, 2])
+    return np.stack(rows), proc
+
+
+# sha256 (first 16 hex digits) of `_episodes`'s float32 bytes, made by the code before k_speed
+# schedules existed (commit 5cc6c86).
+BEFORE_SCHEDULES = [
+    ("perlin", {"k_speed": 0.33}, "a9038b78f2a7eecc"),
+    ("perlin", {"k_speed": 0.05, "normalize": "quantile"}, "68f58b11626e2c31"),
+    ("harmonic_perlin", {"octaves": 3, "k_speed": 0.1}, "069374e5a1d8ab6c"),
+    ("dirty_perlin", {"k_speed": 0.2}, "105d801feb5b7046"),
+    (
+        "perlin",
+        {"k_speed": 0.33, "restart": "never", "lines": "shared", "field": "perlin-noise"},
+        "5d576aa33cf9403b",
+    ),
+]
+
+
+@pytest.mark.parametrize(("kind", "params", "digest"), BEFORE_SCHEDULES)
+def test_a_constant_k_speed_gives_the_numbers_of_before_schedules_bit_for_bit(kind, params, digest):
+    x, _ = _episodes(kind, params)
+    assert hashlib.sha256(x.tobytes()).hexdigest()[:16] == digest
+    # The same speed as a constant schedule, told the progress at every rollout: still equal.
+    speed = params["k_speed"]
+    same, _ = _episodes(
+        kind, {**params, "k_speed": lambda p: speed}, {t: 1 - t / 300 for t in range(0, 300, 64)}
+    )
+    assert hashlib.sha256(same.tobytes()).hexdigest()[:16] == digest
+
+
+def test_a_speed_change_goes_on_from_where_the_noise_is():
+    # 512 streams, 0.05 -> 0.33 at step 100. Mean squared step-to-step change: about 0.024 at
+    # 0.05 and 0.89 at 0.33 (2 (1 - lag-1)); restarting the line at 100 x 0.33 would make the
+    # values at 99 and 100 independent (2). The step 99 -> 100 is still at the old speed.
+    proc = make_noise("perlin", (512, 1), seed=1, k_speed="lin_0.05_0.33")
+    before = run(proc, 100)
+    proc.set_progress(0.0)
+    after = run(proc, 100)
+    x = np.concatenate([before, after])[..., 0]
+    step = np.mean(np.diff(x, axis=0) ** 2, axis=1)
+    assert step[99] < 0.05
+    assert abs(np.mean(step[100:]) - 0.89) < 0.05
+    assert step[99] < np.mean(step[100:])
+    # Positions: the running sum of the speeds, 100 x 0.05 at the change.
+    state = proc.state_dict()
+    np.testing.assert_array_equal(state["origin"], np.full(512, 100 * 0.05))
+    np.testing.assert_array_equal(state["origin_step"], np.full(512, 100))
+
+
+def test_a_schedule_keeps_the_unit_variance_at_every_speed():
+    # 64 streams x 3000 steps through 0.05 -> 0.5 in 10 rollouts; n_eff >= 192000 / 21 (the
+    # correlation time at 0.05 is 8 steps): sd of the std about 0.008, tolerance 0.04.
+    proc = make_noise("perlin", (64, 1), seed=2, k_speed="lin_0.05_0.5")
+    chunks = []
+    for rollout in range(10):
+        proc.set_progress(1 - rollout / 10)
+        chunks.append(run(proc, 300))
+    x = np.concatenate(chunks)
+    assert abs(x.mean()) < 0.04 and abs(x.std() - 1) < 0.04
+
+
+def test_a_restart_starts_the_position_at_zero_at_the_current_speed():
+    proc = make_noise("perlin", (2, 3), seed=3, k_speed="lin_0.05_0.33")
+    run(proc, 50)
+    proc.set_progress(0.5)
+    run(proc, 20)
+    proc.reset([1])
+    state = proc.state_dict()
+    assert state["origin"][1] == 0 and state["origin_step"][1] == 0 and state["steps"][1] == 0
+    assert state["origin"][0] == 50 * 0.05 and state["steps"][0] == 70
+    seeds = state["episode_seeds"][:, 0]
+    expected = line_values(seeds[1:], np.zeros(1, np.int64), 5, 0.19, math.pi - 3, 3)
+    c1 = get_normalizer("poly", math.pi - 3).coefficients[0]
+    np.testing.assert_allclose(run(proc, 5)[:, 1], c1 * expected[:, 0], rtol=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["perlin", "harmonic_perlin", "dirty_perlin"])
+def test_a_schedules_state_round_trips(kind):
+    params = {"k_speed": "lin_0.05_0.2"}
+    proc = make_noise(kind, (3, 2), seed=4, **params)
+    run(proc, 30)
+    proc.set_progress(0.4)
+    run(proc, 17)
+    proc.reset([2])
+    clone = make_noise(kind, (3, 2), seed=0, **proc.params)
+    clone.load_state_dict(proc.state_dict())
+    assert clone.k_speed == proc.k_speed == pytest.approx(0.14)
+    np.testing.assert_array_equal(run(clone, 40), run(proc, 40))
+    with pytest.raises(ValueError, match="state_dict has params"):
+        make_noise(kind, (3, 2), seed=0, k_speed=0.05).load_state_dict(proc.state_dict())
+
+
+def test_progress_outside_0_1_is_refused_and_a_constant_speed_ignores_it():
+    proc = make_noise("perlin", (1, 2), seed=0)
+    proc.set_progress(0.3)
+    assert proc.k_speed == 0.33 and not proc.follows_progress
+    for bad in (-0.1, 1.5, math.nan, "half", True):
+        with pytest.raises(ValueError, match="progress_remaining must be a number in"):
+            proc.set_progress(bad)

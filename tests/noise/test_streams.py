@@ -57,3 +57,38 @@ def test_the_header_of_a_written_state_passes_and_a_changed_one_fails():
         check_training_header({**training, "rng": {"x": 1}}, "perlin", {}, 3, _bad)
     with pytest.raises(ValueError, match=r"^bad state: the seed must be an int >= 0"):
         check_header_seed({"format": 1, "seed": True}, _bad)
+
+
+class _Callback:
+    """Stands for a framework's progress callback (only its identity matters)."""
+
+
+def test_the_progress_reaches_training_and_evaluation_streams_also_those_made_later():
+    streams = PerEnvStreams("perlin", {"k_speed": "lin_0.05_0.33"}, 2, seed=3)
+    streams.bind(2)
+    early = streams.eval_process(1)
+    streams.set_progress(0.5)
+    late = streams.eval_process(3)
+    assert streams.training.k_speed == early.k_speed == late.k_speed == pytest.approx(0.19)
+    saved = streams.training.state_dict()
+    fresh = PerEnvStreams("perlin", {"k_speed": "lin_0.05_0.33"}, 2, seed=3)
+    fresh.load_progress(saved)
+    assert fresh.progress == 0.5 and fresh.eval_process(1).k_speed == pytest.approx(0.19)
+
+
+def test_a_training_draw_of_a_schedule_needs_a_progress_source_a_constant_one_not():
+    streams = PerEnvStreams("perlin", {"k_speed": "lin_0.05_0.33"}, 2, seed=3)
+    streams.bind(2)
+    with pytest.raises(ValueError, match=r"'lin_0.05_0.33' is a schedule .* pass callback="):
+        streams.check_progress_source(streams.training)
+    source = _Callback()
+    streams.attach_progress(source)
+    streams.check_progress_source(streams.training)
+    streams.detach_progress(_Callback())  # another callback's end changes nothing
+    streams.check_progress_source(streams.training)
+    streams.detach_progress(source)
+    with pytest.raises(ValueError, match="pass callback="):
+        streams.check_progress_source(streams.training)
+    constant = PerEnvStreams("perlin", {"k_speed": 0.1}, 2, seed=3)
+    constant.bind(2)
+    constant.check_progress_source(constant.training)

@@ -10,6 +10,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from perlin_rl.noise.base import NoiseProcess
+from perlin_rl.noise.streams import ProgressTarget
 
 # SB3 zoo's usual exploration std for TD3/DDPG, in the scaled action space [-1, 1].
 DEFAULT_SIGMA = 0.1
@@ -38,11 +39,12 @@ def check_action_sigma(process: NoiseProcess, sigma: float | np.ndarray) -> np.n
     return sigma_array
 
 
-class ScaledProcessSteps:
+class ScaledProcessSteps(ProgressTarget):
     """Steps ``sigma * eps`` of ``process`` (one row per env) and restarts of its rows.
 
     A mixin: the class it is mixed into sets ``process`` (shape ``(n_envs, action_dim)``) and
-    ``sigma`` (float32, from ``check_action_sigma``).
+    ``sigma`` (float32, from ``check_action_sigma``). A process with a k_speed schedule takes
+    the training's progress from the framework's ``NoiseProgressCallback``.
     """
 
     process: NoiseProcess
@@ -53,8 +55,16 @@ class ScaledProcessSteps:
         """Number of env streams."""
         return self.process.shape[0]
 
+    def progress_processes(self) -> list[NoiseProcess]:
+        """Return the process."""
+        return [self.process]
+
     def __call__(self) -> np.ndarray:
-        """Return the next noise step, float32 of shape ``(n_envs, action_dim)``."""
+        """Return the next noise step, float32 of shape ``(n_envs, action_dim)``.
+
+        :raises ValueError: if the process has a schedule and no progress callback is attached
+        """
+        self.check_progress_source(self.process)
         return self.sigma * self.process.sample()
 
     def reset(self, indices: Iterable[int] | None = None) -> None:

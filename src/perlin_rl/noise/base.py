@@ -74,6 +74,23 @@ def check_positive(value: object, name: str) -> float:
     return float(value)
 
 
+def check_progress(progress_remaining: object) -> float:
+    """Return `progress_remaining` as a float if it is a number in [0, 1], else raise ValueError.
+
+    :param progress_remaining: the share of training still to come (SB3's convention)
+    """
+    if (
+        isinstance(progress_remaining, bool)
+        or not isinstance(progress_remaining, Real)
+        or not 0.0 <= progress_remaining <= 1.0
+    ):
+        raise ValueError(
+            f"progress_remaining must be a number in [0, 1] (1 at the start of training, 0 at "
+            f"its end), got {progress_remaining!r}"
+        )
+    return float(progress_remaining)
+
+
 def check_int_at_least(value: object, name: str, minimum: int) -> int:
     """Return `value` as an int if it is an integer >= `minimum`, else raise ValueError.
 
@@ -136,6 +153,21 @@ class NoiseProcess(ABC):
 
         :param indices: env indices along the first axis, or None for every env
         """
+
+    @property
+    def follows_progress(self) -> bool:
+        """Whether the process changes with the training's progress (a k_speed schedule)."""
+        return False
+
+    def set_progress(self, progress_remaining: float) -> None:
+        """Tell the process how much of training is left (SB3's progress_remaining, 1 -> 0).
+
+        A process with a schedule (a Perlin kind's k_speed) takes its new speed from it; the
+        others only check the value.
+
+        :param progress_remaining: a number in [0, 1]
+        """
+        check_progress(progress_remaining)
 
     @abstractmethod
     def _get_state(self) -> dict[str, Any]:

@@ -16,12 +16,11 @@ from perlin_rl.noise.fields import PAPER_FIELD
 from perlin_rl.noise.hashing import chain, seed_key, standard_normal_pair
 from perlin_rl.noise.perlin_process import (
     DEFAULT_K_OFFSET,
-    DEFAULT_K_SPEED,
     DEFAULT_LINES,
     DEFAULT_NORMALIZE,
     PerlinLineNoise,
-    check_k_speed,
 )
+from perlin_rl.noise.schedules import DEFAULT_K_SPEED, KSpeedLike
 
 
 def hashed_normal(seeds: np.ndarray, start: np.ndarray, n_steps: int, n_dims: int) -> np.ndarray:
@@ -49,7 +48,8 @@ class HarmonicPerlinNoise(PerlinLineNoise):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
     :param octaves: the number of octaves (>= 1; 1 is plain Perlin noise)
-    :param k_speed: speed of the first octave (> 0; no octave's speed may be an integer)
+    :param k_speed: speed of the first octave (> 0; no octave's speed may be an integer), or a
+        schedule of it (see PerlinNoise)
     :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
     :param normalize: "poly", "quantile" or "constant", applied to every octave
     :param field: "paper" or "perlin-noise", the field of every octave (see PerlinNoise)
@@ -64,7 +64,7 @@ class HarmonicPerlinNoise(PerlinLineNoise):
         shape: int | tuple[int, ...],
         seed: int | None = None,
         octaves: int = 3,
-        k_speed: float = DEFAULT_K_SPEED,
+        k_speed: KSpeedLike = DEFAULT_K_SPEED,
         k_offset: float = DEFAULT_K_OFFSET,
         normalize: str = DEFAULT_NORMALIZE,
         field: str = PAPER_FIELD,
@@ -75,23 +75,28 @@ class HarmonicPerlinNoise(PerlinLineNoise):
         super().__init__(
             shape, seed, self._octaves, k_speed, k_offset, normalize, field, restart, lines
         )
-        for octave in range(1, self._octaves):
-            check_k_speed(self._k_speed * 2**octave, f"k_speed * 2^{octave} (octave {octave})")
         amplitudes = 0.5 ** np.arange(self._octaves)
         self._weights = (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
         self._start()
+
+    def _speed_scales(self) -> dict[str, float]:
+        """Octave i reads its lines at 2^i k_speed."""
+        return {
+            "k_speed" if octave == 0 else f"k_speed * 2^{octave} (octave {octave})": 2**octave
+            for octave in range(self._octaves)
+        }
 
     @property
     def params(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this process with `make_noise`."""
         return {"octaves": self._octaves, **super().params}
 
-    def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
+    def _values(
+        self, seeds: np.ndarray, start: np.ndarray, n_steps: int, envs: np.ndarray
+    ) -> np.ndarray:
         total = np.zeros((n_steps, seeds.shape[0], self._n_dims), dtype=np.float32)
         for octave, weight in enumerate(self._weights):
-            total += weight * self._line(
-                seeds[:, octave], start, n_steps, self._k_speed * 2**octave
-            )
+            total += weight * self._line(seeds[:, octave], start, n_steps, envs, 2**octave)
         return total
 
 
@@ -104,7 +109,8 @@ class DirtyPerlinNoise(PerlinLineNoise):
     :param shape: an int or a tuple of positive ints, env axis first
     :param seed: seed of the numpy Generator that draws episode seeds (None = fresh entropy)
     :param dirty_ratio: the weight f in [0, 1] of the white part; the paper shows 1/3
-    :param k_speed: speed of the Perlin part (> 0, not an integer)
+    :param k_speed: speed of the Perlin part (> 0, not an integer), or a schedule of it (see
+        PerlinNoise)
     :param k_offset: sets the fractional offset of the sampling lines (see PerlinNoise)
     :param normalize: "poly", "quantile" or "constant", applied to the Perlin part
     :param field: "paper" or "perlin-noise", the field of the Perlin part (see PerlinNoise)
@@ -119,7 +125,7 @@ class DirtyPerlinNoise(PerlinLineNoise):
         shape: int | tuple[int, ...],
         seed: int | None = None,
         dirty_ratio: float = 1 / 3,
-        k_speed: float = DEFAULT_K_SPEED,
+        k_speed: KSpeedLike = DEFAULT_K_SPEED,
         k_offset: float = DEFAULT_K_OFFSET,
         normalize: str = DEFAULT_NORMALIZE,
         field: str = PAPER_FIELD,
@@ -145,7 +151,9 @@ class DirtyPerlinNoise(PerlinLineNoise):
         """The keyword arguments that rebuild this process with `make_noise`."""
         return {"dirty_ratio": self._dirty_ratio, **super().params}
 
-    def _values(self, seeds: np.ndarray, start: np.ndarray, n_steps: int) -> np.ndarray:
-        perlin = self._line(seeds[:, 0], start, n_steps, self._k_speed)
+    def _values(
+        self, seeds: np.ndarray, start: np.ndarray, n_steps: int, envs: np.ndarray
+    ) -> np.ndarray:
+        perlin = self._line(seeds[:, 0], start, n_steps, envs)
         white = hashed_normal(seeds[:, 1], start, n_steps, self._n_dims)
         return self._perlin_weight * perlin + self._white_weight * white

@@ -58,8 +58,13 @@ def line_values(
     y_frac: float,
     n_dims: int,
     field: str = PAPER_FIELD,
+    origin: np.ndarray | None = None,
 ) -> np.ndarray:
     """Evaluate raw 2-D Perlin noise on the sampling lines for a block of steps of many envs.
+
+    Step t of env e is at x = origin_e + t * k_speed along its lines (x = t * k_speed without
+    an origin: a scheduled speed's steps count from its last change, the origin holds the
+    running sum of the speeds before it).
 
     Along a line the two lattice rows of a column combine into one linear function
     p_j (x - j) + q_j, so gradients are hashed once per lattice column and not per step. For
@@ -75,12 +80,15 @@ def line_values(
     :param y_frac: fractional offset of the lines
     :param n_dims: number of dimensions (lines) per env
     :param field: the Perlin field, one of `perlin_rl.noise.fields.FIELDS`
+    :param origin: float64 array (m,), the position of each env's step 0, or None for 0
     :return: float32 array (n_steps, m, n_dims)
     """
     fade = fade_of(field)
     m = seeds.shape[0]
     steps = start[None, :] + np.arange(n_steps)[:, None]
     x = steps * k_speed
+    if origin is not None:
+        x = origin[None, :] + x
     column = np.floor(x)
     fx = (x - column).astype(np.float32)
     column = column.astype(np.int64)

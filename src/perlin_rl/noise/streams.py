@@ -7,20 +7,95 @@ each other; each keeps its own way of carrying the arrays (tensors, base64 JSON)
 from __future__ import annotations
 
 import json
+import weakref
 from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
 
-from perlin_rl.noise.base import NoiseProcess
+from perlin_rl.noise.base import NoiseProcess, check_progress
 from perlin_rl.noise.registry import check_exploration, make_noise
+from perlin_rl.noise.schedules import KSpeedSchedule
 
 STATE_FORMAT = 1
 # The entries of a process's state_dict that are not arrays: they travel in the JSON header.
 HEADER_KEYS = ("kind", "shape", "params", "rng")
 
 
-class PerEnvStreams:
+class ProgressTarget:
+    """What a framework's progress callback tells the training's progress: its processes.
+
+    A k_speed schedule needs the progress at each rollout's start, which only ``learn``'s
+    callbacks see; a training draw from a process that follows the progress while no
+    callback is attached raises a ValueError naming the callback (`progress_callback`), as a
+    missing restart source does, rather than exploring at the first speed for ever.
+    """
+
+    progress_callback = "NoiseProgressCallback"
+    progress = 1.0
+    # Weak, so a callback of a finished `learn` never keeps counting as attached.
+    _progress_source: weakref.ref[Any] | None = None
+
+    def progress_processes(self) -> list[NoiseProcess]:
+        """Return the processes the progress goes to."""
+        raise NotImplementedError
+
+    def __getstate__(self) -> dict[str, Any]:
+        # A weak reference does not pickle, and a callback of another process means nothing.
+        state = self.__dict__.copy()
+        state.pop("_progress_source", None)
+        return state
+
+    def set_progress(self, progress_remaining: float) -> None:
+        """Tell every process how much of training is left (SB3's progress_remaining, 1 -> 0).
+
+        :param progress_remaining: a number in [0, 1]
+        """
+        self.progress = check_progress(progress_remaining)
+        for process in self.progress_processes():
+            process.set_progress(self.progress)
+
+    def attach_progress(self, source: Any) -> None:
+        """Take `source` (the framework's progress callback, during ``learn``) as the source.
+
+        :param source: the callback
+        """
+        self._progress_source = weakref.ref(source)
+
+    def detach_progress(self, source: Any) -> None:
+        """Forget `source` as the progress source (its ``learn`` ended).
+
+        :param source: the callback
+        """
+        if self._progress_source is not None and self._progress_source() is source:
+            self._progress_source = None
+
+    def check_progress_source(self, process: NoiseProcess) -> None:
+        """Refuse a training draw from a process with a schedule while no source is attached.
+
+        :param process: the training process about to be sampled
+        :raises ValueError: naming the callback that tells the progress
+        """
+        if process.follows_progress and (
+            self._progress_source is None or self._progress_source() is None
+        ):
+            raise ValueError(
+                f"the noise's k_speed {process.params['k_speed']!r:.60} is a schedule over "
+                f"training, which needs the training's progress: pass "
+                f"callback={self.progress_callback}() to learn (with your other callbacks "
+                "in a list)"
+            )
+
+
+def progress_targets(*candidates: Any) -> list[ProgressTarget]:
+    """Return those of `candidates` that follow the training's progress (streams, action noise).
+
+    :param candidates: a model's noise holders, None or foreign objects allowed
+    """
+    return [candidate for candidate in candidates if isinstance(candidate, ProgressTarget)]
+
+
+class PerEnvStreams(ProgressTarget):
     """The bookkeeping of a policy's noise: one training stream per env, evaluation apart.
 
     The training process has shape ``(n_envs, action_dim)``, one row per env of the training
@@ -75,7 +150,14 @@ class PerEnvStreams:
         self.user_process = self.training is not None
 
     def _make(self, shape: tuple[int, ...], seed: int) -> NoiseProcess:
-        return make_noise(self.kind, shape, seed=seed, **self.params)
+        process = make_noise(self.kind, shape, seed=seed, **self.params)
+        process.set_progress(self.progress)
+        return process
+
+    def progress_processes(self) -> list[NoiseProcess]:
+        """Return the training process (once bound) and every evaluation process."""
+        training = [] if self.training is None else [self.training]
+        return training + list(self._eval.values())
 
     @property
     def n_envs(self) -> int | None:
@@ -119,6 +201,14 @@ class PerEnvStreams:
             self._eval[batch_size] = process
         return process
 
+    def load_progress(self, training: dict[str, Any] | None) -> None:
+        """Take the progress of a loaded training state (a schedule's), for new eval processes.
+
+        :param training: the training process's state dict, or None
+        """
+        saved = None if training is None else training.get("progress")
+        self.progress = 1.0 if saved is None else check_progress(float(saved[0]))
+
     def __repr__(self) -> str:
         params = ", ".join(f"{name}={value!r}" for name, value in self.params.items())
         sep = ", " if params else ""
@@ -126,13 +216,17 @@ class PerEnvStreams:
 
 
 def jsonable(value: Any) -> Any:
-    """``json.dumps``'s ``default``: numpy scalars as Python numbers, anything else refused.
+    """``json.dumps``'s ``default``: numpy scalars as numbers, k_speed schedules as saved forms.
+
+    A callable schedule is written ``"callable"``: code is no data. Anything else is refused.
 
     :param value: what ``json`` cannot write itself
-    :raises TypeError: for anything but a numpy scalar
+    :raises TypeError: for anything else
     """
     if isinstance(value, np.generic):
         return value.item()
+    if isinstance(value, KSpeedSchedule):
+        return value.saved_form
     raise TypeError(f"{type(value).__name__} is not JSON-able")
 
 
