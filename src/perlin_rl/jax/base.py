@@ -1,7 +1,8 @@
 """The protocol of every JAX noise: three pure functions over an explicit state.
 
-`init` makes the state of n envs, `sample` returns one step of noise and the next state, and
-`reset` restarts the envs whose done flag is set; all three jit, vmap and scan.
+`init` makes the state of n envs, `sample` returns one step of noise and the next state,
+`reset` restarts the envs whose done flag is set and `set_progress` follows the training's
+progress (a k_speed schedule); all of them jit, vmap and scan.
 """
 
 from __future__ import annotations
@@ -79,3 +80,14 @@ class JaxNoise:
         :param done: bool (n_envs,)
         """
         raise NotImplementedError
+
+    def set_progress(self, state: Any, progress_remaining: jax.Array) -> Any:
+        """Return the state after the training's progress changed (SB3's progress_remaining).
+
+        A noise with a schedule (a Perlin kind's k_speed) takes its new speed; every other
+        noise returns the state as it is.
+
+        :param state: the state
+        :param progress_remaining: a float32 scalar, 1 at the start of training, 0 at its end
+        """
+        return state

@@ -11,6 +11,7 @@ from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from perlin_rl.jax.base import JaxNoise, check_n_envs
 from perlin_rl.jax.hashing import U64, random_u64
@@ -29,20 +30,56 @@ class SeededState(NamedTuple):
     steps: jax.Array
 
 
-def state_of_process(process: Any, key: jax.Array | None = None) -> SeededState:
+class ScheduledState(NamedTuple):
+    """The state of a Perlin noise whose k_speed is a schedule: `SeededState` and the positions.
+
+    Env e's position at step t is origin_e + (t - origin_step_e) * speed; a change of speed
+    moves the steps at the old one into the origin.
+
+    :ivar key: the PRNG key that draws the next episode seeds
+    :ivar seeds: the episode seeds, shape (n_envs, n_seeds)
+    :ivar steps: int32 (n_envs,), the next step of each env's episode
+    :ivar origin_column: int32 (n_envs,), the lattice column of the origin
+    :ivar origin_fraction: float32 (n_envs,), the origin's place in that cell, in [0, 1)
+    :ivar origin_step: int32 (n_envs,), the step at which the current speed began
+    :ivar speed: float32 scalar, the current speed
+    """
+
+    key: jax.Array
+    seeds: U64
+    steps: jax.Array
+    origin_column: jax.Array
+    origin_fraction: jax.Array
+    origin_step: jax.Array
+    speed: jax.Array
+
+
+def state_of_process(process: Any, key: jax.Array | None = None) -> Any:
     """Return the JAX state that continues a numpy seeded process where it stands.
 
     The JAX noise of the same kind and parameters then gives the numpy process's values (to
-    float32 rounding) until an episode restarts: its next episode seeds come from `key`.
+    float32 rounding) until an episode restarts: its next episode seeds come from `key`. A
+    process with a k_speed schedule gives a `ScheduledState`
+    (its positions, and its current speed in float32).
 
     :param process: a `perlin_rl.noise` Perlin kind or white noise (its `state_dict()`)
     :param key: the PRNG key of the next episode seeds; None: `jax.random.key(0)`
     """
     saved = process.state_dict()
-    return SeededState(
+    state = SeededState(
         jax.random.key(0) if key is None else key,
         U64.from_numpy(saved["episode_seeds"]),
         jnp.asarray(saved["steps"], jnp.int32),
+    )
+    if "origin" not in saved:
+        return state
+    column = np.floor(saved["origin"])
+    return ScheduledState(
+        *state,
+        jnp.asarray(column, jnp.int32),
+        jnp.asarray(saved["origin"] - column, jnp.float32),
+        jnp.asarray(saved["origin_step"], jnp.int32),
+        jnp.float32(process.k_speed),
     )
 
 

@@ -11,11 +11,8 @@ import numpy as np
 from perlin_rl.jax.block import seed_of
 from perlin_rl.jax.hashing import U64
 from perlin_rl.jax.perlin import hashed_normal
-from perlin_rl.jax.perlin_process import PerlinNoise
+from perlin_rl.jax.perlin_process import PerlinNoise, Position, scale_position
 from perlin_rl.noise.base import check_int_at_least
-from perlin_rl.noise.perlin_process import (
-    check_k_speed,
-)
 
 
 @dataclass(frozen=True)
@@ -23,7 +20,7 @@ class HarmonicPerlinNoise(PerlinNoise):
     """Octave i has amplitude 1/2^i and speed 2^i k_speed; unit variance (appendix F).
 
     :param n_dims: the number of action dimensions
-    :param k_speed: speed of the first octave
+    :param k_speed: speed of the first octave, or a schedule of it (see PerlinNoise)
     :param k_offset: sets the fractional offset of the lines
     :param normalize: "poly", "quantile" or "constant", applied to every octave
     :param field: "paper" or "perlin-noise", the field of every octave
@@ -36,24 +33,41 @@ class HarmonicPerlinNoise(PerlinNoise):
     octaves: int = 3
 
     def __post_init__(self) -> None:
-        super().__post_init__()
         check_int_at_least(self.octaves, "octaves", 1)
-        for octave in range(1, self.octaves):
-            check_k_speed(self.k_speed * 2**octave, f"k_speed * 2^{octave} (octave {octave})")
+        super().__post_init__()
+
+    def speed_scales(self) -> dict[str, int]:
+        """Octave i reads its lines at 2^i k_speed."""
+        return {
+            "k_speed" if octave == 0 else f"k_speed * 2^{octave} (octave {octave})": 2**octave
+            for octave in range(self.octaves)
+        }
 
     @property
     def n_seeds(self) -> int:
         """One episode seed per octave."""
         return self.octaves
 
+    def _weights(self) -> np.ndarray:
+        amplitudes = 0.5 ** np.arange(self.octaves)
+        return (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
+
     def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
         """Return the weighted sum of octaves, shape (..., n_dims); see `SeededNoise.values`."""
-        amplitudes = 0.5 ** np.arange(self.octaves)
-        weights = (amplitudes / math.sqrt(float(np.sum(amplitudes**2)))).astype(np.float32)
+        if self.schedule is not None:
+            return super().values(seeds, steps)  # refused there, with the reason
         total = 0.0
-        for octave, weight in enumerate(weights):
-            speed = self.k_speed * 2**octave
+        for octave, weight in enumerate(self._weights()):
+            speed = float(self.k_speed) * 2**octave
             total = total + weight * self.line(seed_of(seeds, octave), steps, speed)
+        return total
+
+    def values_at(self, seeds: U64, steps: jax.Array, position: Position) -> jax.Array:
+        """Return the weighted sum of octaves at 2^i times the base `position`."""
+        total = 0.0
+        for octave, weight in enumerate(self._weights()):
+            octave_position = scale_position(position, 2**octave)
+            total = total + weight * self.line_at(seed_of(seeds, octave), octave_position)
         return total
 
 
@@ -62,7 +76,7 @@ class DirtyPerlinNoise(PerlinNoise):
     """Perlin mixed with white noise: (f w + (1 - f) p) / sqrt(f^2 + (1 - f)^2) (appendix F).
 
     :param n_dims: the number of action dimensions
-    :param k_speed: speed of the Perlin part
+    :param k_speed: speed of the Perlin part, or a schedule of it (see PerlinNoise)
     :param k_offset: sets the fractional offset of the lines
     :param normalize: "poly", "quantile" or "constant", applied to the Perlin part
     :param field: "paper" or "perlin-noise", the field of the Perlin part
@@ -84,10 +98,16 @@ class DirtyPerlinNoise(PerlinNoise):
         """A Perlin seed and a white seed."""
         return 2
 
-    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
-        """Return the mixture, shape (..., n_dims); see `SeededNoise.values`."""
+    def _mix(self, perlin: jax.Array, seeds: U64, steps: jax.Array) -> jax.Array:
         f = self.dirty_ratio
         scale = math.sqrt(f**2 + (1 - f) ** 2)
-        perlin = super().values(seeds, steps)
         white = hashed_normal(seed_of(seeds, 1), steps, self.n_dims)
         return np.float32((1 - f) / scale) * perlin + np.float32(f / scale) * white
+
+    def values(self, seeds: U64, steps: jax.Array) -> jax.Array:
+        """Return the mixture, shape (..., n_dims); see `SeededNoise.values`."""
+        return self._mix(super().values(seeds, steps), seeds, steps)
+
+    def values_at(self, seeds: U64, steps: jax.Array, position: Position) -> jax.Array:
+        """Return the mixture with the Perlin part at `position`, the white part at `steps`."""
+        return self._mix(super().values_at(seeds, steps, position), seeds, steps)

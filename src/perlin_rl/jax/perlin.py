@@ -63,6 +63,40 @@ def line_position(step: jax.Array, k_speed: float) -> tuple[jax.Array, jax.Array
     return (column + carry).astype(jnp.int32), fraction - carry
 
 
+def _traced_limbs(speed: jax.Array) -> tuple[jax.Array, ...]:
+    # The float32 speed cut into 4-bit limbs by masking its mantissa: the limbs sum to it
+    # exactly and each has at most 4 significant bits, as `_limbs` does for a Python float.
+    bits = jax.lax.bitcast_convert_type(jnp.asarray(speed, jnp.float32), jnp.uint32)
+    kept = []
+    for significant in range(_LIMB_BITS, 25, _LIMB_BITS):
+        mask = jnp.uint32((0xFFFFFFFF << (24 - significant)) & 0xFFFFFFFF)
+        kept.append(jax.lax.bitcast_convert_type(bits & mask, jnp.float32))
+    return tuple(b - a for a, b in zip([jnp.float32(0), *kept[:-1]], kept, strict=True))
+
+
+def line_offset(step: jax.Array, speed: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """Return floor(step * speed) and the rest in [0, 1) for a traced float32 speed.
+
+    As `line_position`, exact below `MAX_EXACT_STEP` steps for the float32 value of the speed:
+    a k_speed schedule's speed is computed inside jit, so it cannot be split in Python.
+
+    :param step: int32 steps, any shape
+    :param speed: a float32 scalar (or an array broadcastable to `step`), > 0
+    :return: int32 columns and float32 fractions of the broadcast shape
+    """
+    t = jnp.asarray(step).astype(jnp.float32)
+    column = jnp.zeros(t.shape, jnp.float32)
+    fraction = jnp.zeros(t.shape, jnp.float32)
+    for limb in _traced_limbs(speed):
+        exact = t * limb
+        whole = jnp.floor(exact)
+        fraction += exact - whole
+        carry = jnp.floor(fraction)
+        column += whole + carry
+        fraction -= carry
+    return column.astype(jnp.int32), fraction
+
+
 def _gradients(key: U64, field: str) -> tuple[jax.Array, jax.Array]:
     # The gradient (x, y) of each lattice key, as `perlin_rl.noise.fields.gradients_2d`.
     if field == PAPER_FIELD:
@@ -96,9 +130,32 @@ def line_values(
         env's own field, e * n_dims for env e on lines shared with others
     :return: float32 array (..., n_dims)
     """
-    fade = fade_of(check_field(field))
     column, fx = line_position(step, k_speed)
-    fx = fx[..., None]
+    return line_values_at(seed, column, fx, y_frac, n_dims, field, first_line)
+
+
+def line_values_at(
+    seed: U64,
+    column: jax.Array,
+    fraction: jax.Array,
+    y_frac: float,
+    n_dims: int,
+    field: str = PAPER_FIELD,
+    first_line: jax.Array | int = 0,
+) -> jax.Array:
+    """Evaluate raw 2-D Perlin noise at (column + fraction, 2 (first_line + i) + y_frac).
+
+    :param seed: the Perlin seeds of the envs, shape (...)
+    :param column: int32 lattice columns of the same shape
+    :param fraction: float32 positions in the columns' cells, in [0, 1)
+    :param y_frac: the fractional offset of the lines
+    :param n_dims: the number of lines (action dimensions)
+    :param field: the Perlin field, one of `perlin_rl.noise.fields.FIELDS`
+    :param first_line: int32 index of each env's first line, as `line_values`
+    :return: float32 array (..., n_dims)
+    """
+    fade = fade_of(check_field(field))
+    fx = fraction[..., None]
     line = jnp.asarray(first_line, jnp.int32)[..., None] + jnp.arange(n_dims, dtype=jnp.int32)
     rows = ROW_STRIDE * line
     key = seed_key(seed)

@@ -111,6 +111,18 @@ class NoiseSwitch:
         eps = jnp.stack([p[0] for p in pairs])[state.index]
         return eps, SwitchState(state.index, tuple(p[1] for p in pairs))
 
+    def set_progress(self, state: SwitchState, progress_remaining: jax.Array) -> SwitchState:
+        """Tell every branch the training's progress (a k_speed schedule follows it).
+
+        :param state: the state
+        :param progress_remaining: a float32 scalar, 1 at the start of training, 0 at its end
+        """
+        branches = tuple(
+            n.set_progress(s, progress_remaining)
+            for n, s in zip(self.noises, state.branches, strict=True)
+        )
+        return SwitchState(state.index, branches)
+
     def reset(self, state: SwitchState, done: jax.Array) -> SwitchState:
         """Restart the ended episodes in every branch.
 

@@ -194,14 +194,36 @@ class NoisyPPO(PPO):
         eps, noise_state = self.noise.sample(noise_state)
         return mean, log_std, mean + jnp.exp(log_std) * eps, noise_state
 
+    def progress_remaining(self, ts: Any) -> jax.Array:
+        """Return SB3's progress_remaining, 1 - steps so far / total_timesteps, held at 0.
+
+        :param ts: the lane's train state
+        :return: a float32 scalar (the rollouts beyond `total_timesteps`, which the rounding to
+            whole evaluation periods may add, run at 0)
+        """
+        return jnp.maximum(0.0, 1.0 - ts.global_step / self.total_timesteps).astype(jnp.float32)
+
+    def start_rollout(self, ts: Any) -> Any:
+        """Tell the noise the progress at the rollout's start, where SB3's drop-ins tell it too.
+
+        A k_speed schedule takes its speed for the rollout here; other noises are unchanged.
+
+        :param ts: the lane's train state
+        """
+        noise_state = self.noise.set_progress(ts.noise_state, self.progress_remaining(ts))
+        return ts.replace(noise_state=noise_state)
+
     def evaluation_noise(self, ts: Any, key: jax.Array, n_envs: int) -> Any:
         """Return the noise state of `n_envs` evaluation episodes of the lane's branch.
+
+        A k_speed schedule explores at the training's current progress.
 
         :param ts: the lane's train state
         :param key: a PRNG key
         :param n_envs: the number of episodes run side by side
         """
-        return self.noise.init(key, n_envs, ts.noise_state.index)
+        state = self.noise.init(key, n_envs, ts.noise_state.index)
+        return self.noise.set_progress(state, self.progress_remaining(ts))
 
     def collect_trajectories(self, ts: Any) -> tuple[Any, Trajectory]:
         """Roll out `num_steps` steps of every env with the noisy actions of `explore`.
@@ -248,7 +270,7 @@ class NoisyPPO(PPO):
             )
             return ts, transition
 
-        return jax.lax.scan(env_step, ts, jnp.arange(self.num_steps))
+        return jax.lax.scan(env_step, self.start_rollout(ts), jnp.arange(self.num_steps))
 
     def train_iteration(self, ts: Any) -> Any:
         """One rollout, GAE, and `num_epochs` epochs of shuffled minibatches."""

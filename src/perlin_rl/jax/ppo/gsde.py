@@ -172,6 +172,10 @@ class GSDEPPO(NoisyPPO):
         mean, log_std, latent_sde = self.actor.apply(actor_params, obs)
         return mean, log_std, mean + gsde_noise(latent_sde, noise_state.matrices), noise_state
 
+    def start_rollout(self, ts: Any) -> Any:
+        """Return `ts`: gSDE has no k_speed, its matrices are redrawn in `explore`."""
+        return ts
+
     def evaluation_noise(self, ts: Any, key: jax.Array, n_envs: int) -> GSDEState:
         """Matrices drawn at the episodes' start and held, as SB3's `predict` holds them."""
         return self.noise.held(key, n_envs)
