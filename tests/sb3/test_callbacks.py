@@ -1,14 +1,16 @@
-"""ExplorationLogCallback: the MSJ and the std it logs, for noisy, gSDE, TD3 and plain models."""
+"""The callbacks: the MSJ and std ExplorationLogCallback logs, the progress of k_speed schedules."""
 
 import numpy as np
 import pytest
 from stable_baselines3 import PPO, TD3
+from stable_baselines3.common.callbacks import BaseCallback
 
 from perlin_rl.noise import make_noise
 from perlin_rl.sb3 import (
     MSJ_KEY,
     STD_KEY,
     ExplorationLogCallback,
+    NoiseProgressCallback,
     ProcessActionNoise,
     exploration_std,
     make_model,
@@ -107,3 +109,67 @@ def test_exploration_std_needs_an_observation():
     assert exploration_std(model) is None
     model._last_obs = model.env.reset()
     assert exploration_std(model) == pytest.approx(np.exp(-1.0), rel=1e-6)
+
+
+class _SpeedAtRolloutStart(BaseCallback):
+    """Records the training process's k_speed at each rollout's start (after the progress)."""
+
+    def __init__(self, process_of) -> None:
+        super().__init__()
+        self.process_of = process_of
+        self.speeds: list[float] = []
+
+    def _on_rollout_start(self) -> None:
+        self.speeds.append(self.process_of(self.model).k_speed)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def test_a_schedule_without_the_progress_callback_refuses_to_collect_naming_it():
+    model = make_model(
+        "PPO",
+        pendulum_vec([6, 6]),
+        noise_kwargs={"k_speed": "lin_0.05_0.33"},
+        seed=0,
+        n_steps=8,
+        batch_size=16,
+    )
+    with pytest.raises(ValueError, match=r"pass callback=perlin_rl\.sb3\.NoiseProgressCallback"):
+        model.learn(16)
+
+
+def test_ppo_takes_sb3s_progress_at_each_rollout_start_evaluation_streams_too():
+    # 2 envs x 8 steps a rollout, 64 steps: progress 1, 0.75, 0.5, 0.25 at the four starts.
+    model = make_model(
+        "PPO",
+        pendulum_vec([6, 6]),
+        noise_kwargs={"k_speed": "lin_0.05_0.33"},
+        seed=0,
+        n_steps=8,
+        batch_size=16,
+        n_epochs=1,
+    )
+    record = _SpeedAtRolloutStart(lambda m: m.policy.noise_streams.training)
+    model.learn(64, callback=[NoiseProgressCallback(), record])
+    np.testing.assert_allclose(record.speeds, [0.05, 0.12, 0.19, 0.26], rtol=0, atol=1e-15)
+    streams = model.policy.noise_streams
+    assert streams.eval_process(1).k_speed == pytest.approx(0.26)
+    # The callback counts only during its own learn: another learn without it is refused.
+    with pytest.raises(ValueError, match="NoiseProgressCallback"):
+        model.learn(16)
+
+
+def test_td3s_action_noise_takes_the_progress_of_each_collection():
+    process = make_noise("perlin", (1, 1), seed=0, k_speed="lin_0.05_0.33")
+    model = TD3(
+        "MlpPolicy",
+        pendulum_vec([50]),
+        action_noise=ProcessActionNoise(process),
+        train_freq=10,
+        learning_starts=20,
+        seed=0,
+    )
+    record = _SpeedAtRolloutStart(lambda m: m.action_noise.process)
+    model.learn(40, callback=[NoiseProgressCallback(), record])
+    np.testing.assert_allclose(record.speeds, [0.05, 0.12, 0.19, 0.26], rtol=0, atol=1e-15)

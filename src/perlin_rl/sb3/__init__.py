@@ -1,7 +1,8 @@
 """Drop-in exploration noise for Stable-Baselines3: PPO, A2C, TRPO, SAC, TD3 and DDPG.
 
 Importing it changes nothing in SB3: ``attach_noise_resets(model)`` (which ``make_model`` calls)
-wraps a model's training env so each env's noise restarts at its episode end.
+wraps a model's training env so each env's noise restarts at its episode end, and
+``NoiseProgressCallback`` gives a k_speed schedule the training's progress.
 It needs the `sb3` extra: `pip install "perlin-rl[sb3]"`.
 """
 
@@ -16,6 +17,7 @@ with extra_needed("perlin_rl.sb3", "sb3"):
         STD_KEY,
         AttachNoiseResets,
         ExplorationLogCallback,
+        NoiseProgressCallback,
         exploration_std,
     )
     from perlin_rl.sb3.distributions import (
@@ -34,6 +36,7 @@ __all__ = [
     "STD_KEY",
     "AttachNoiseResets",
     "ExplorationLogCallback",
+    "NoiseProgressCallback",
     "NoiseResetVecEnv",
     "NoiseStreams",
     "NoisyActorCriticPolicy",

@@ -72,8 +72,9 @@ def load_model(
     schedules as numbers, Box and Discrete spaces from their bounds (or taken from ``env``),
     SB3's own buffer classes as the default; where the last collection left off (last
     observations, episode buffers) starts afresh at the next ``learn``. Any other pickled
-    entry (a schedule that is not constant, ``policy_kwargs`` holding classes, TD3's action
-    noise, an off-policy ``train_freq``, which SB3 saves with no plain value) is refused,
+    entry (a schedule that is not constant, ``policy_kwargs`` holding classes or a callable
+    ``k_speed``, TD3's action noise, an off-policy ``train_freq``, which SB3 saves with no
+    plain value) is refused,
     naming it, unless ``custom_objects`` gives it. ``policy_kwargs`` holding classes is
     rebuilt when they are torch optimizers or activations or SB3's feature extractors, and
     its other values are Python literals. SB3 then loads the weights and the noise state with
@@ -99,8 +100,10 @@ def load_model(
     if not isinstance(data, dict):
         raise ValueError(f"{path} is not an SB3 model zip: its data is not a JSON object")
     given = dict(custom_objects or {})
+    # What custom_objects gives stands for the data's entry wherever another one reads it.
+    known = {**data, **given}
     rebuilt = {
-        key: _rebuild(path, key, value, data, algo, env)
+        key: _rebuild(path, key, value, known, algo, env)
         for key, value in data.items()
         if key not in given and isinstance(value, dict) and _SERIALIZED in value
     }
@@ -178,6 +181,13 @@ def _policy_kwargs(path: str, value: dict[str, Any]) -> dict[str, Any]:
         try:
             rebuilt[name] = ast.literal_eval(str(text))
         except (ValueError, SyntaxError):
+            if name == "noise_kwargs":
+                raise UntrustedEntryError(
+                    path,
+                    "policy_kwargs",
+                    f"noise_kwargs {str(text)[:80]!r} holds a value that is no literal, such as "
+                    "a callable k_speed (code, not data): give policy_kwargs with it again",
+                ) from None
             rebuilt[name] = str(text)  # SB3 writes strings without quotes
     return rebuilt
 

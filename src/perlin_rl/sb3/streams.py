@@ -34,12 +34,15 @@ class NoiseStreams(PerEnvStreams):
     training but never moves the training streams. The restart source, a
     ``perlin_rl.sb3.vec_env.NoiseResetVecEnv`` in the training env (``attach_noise_resets``),
     binds the training streams to the envs and restarts them at their episode ends; a training
-    sample asked for without one raises a ValueError naming that call.
+    sample asked for without one raises a ValueError naming that call. A k_speed schedule
+    takes the training's progress from ``NoiseProgressCallback`` at each rollout's start (every
+    stream, evaluation ones too); a training sample without it raises likewise.
 
     It takes the arguments of ``perlin_rl.noise.streams.PerEnvStreams``.
     """
 
     collecting = False
+    progress_callback = "perlin_rl.sb3.NoiseProgressCallback"
     # Weak, so a policy never keeps a replaced training env (and its envs) alive.
     _restarts: weakref.ref[Any] | None = None
     # Since the last gradient update: was noise drawn, did the restart source see a step.
@@ -114,6 +117,7 @@ class NoiseStreams(PerEnvStreams):
             process of that batch size (created on first use)
         """
         if self.collecting and self.training is not None and batch_size == self.training.shape[0]:
+            self.check_progress_source(self.training)
             self.step_pending = False
             return self.training
         return self.eval_process(batch_size)
@@ -136,6 +140,7 @@ class NoiseStreams(PerEnvStreams):
         self.seed = int(state["seed"])
         self._eval.clear()
         training = state["training"]
+        self.load_progress(training)
         if training is None:
             if not self.user_process:
                 self.training = None

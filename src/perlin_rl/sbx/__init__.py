@@ -9,6 +9,7 @@ from perlin_rl.silencers import import_gym_quietly
 import_gym_quietly()
 with extra_needed("perlin_rl.sbx", "sbx"):
     from perlin_rl.sbx.action_noise import ProcessActionNoise
+    from perlin_rl.sbx.callbacks import NoiseProgressCallback
     from perlin_rl.sbx.factory import ALGOS, make_model
     from perlin_rl.sbx.policies import NoisyPPOPolicy, NoisySACPolicy
     from perlin_rl.sbx.streams import NoiseStreams
@@ -16,6 +17,7 @@ with extra_needed("perlin_rl.sbx", "sbx"):
 
 __all__ = [
     "ALGOS",
+    "NoiseProgressCallback",
     "NoiseResetVecEnv",
     "NoiseStreams",
     "NoisyPPOPolicy",

@@ -30,6 +30,8 @@ class ProcessActionNoise(ScaledProcessSteps, VectorizedActionNoise):
     :param sigma: std of the noise, a positive number or one per action dimension
     """
 
+    progress_callback = "perlin_rl.sbx.NoiseProgressCallback"
+
     def __init__(self, process: NoiseProcess, sigma: float | np.ndarray = DEFAULT_SIGMA) -> None:
         # VectorizedActionNoise.__init__ would deep-copy a per-env base noise; there is none.
         ActionNoise.__init__(self)

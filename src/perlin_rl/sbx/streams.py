@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from perlin_rl.noise.schedules import CALLABLE_FORM, CallableKSpeed, as_k_speed
 from perlin_rl.noise.streams import (
     HEADER_KEYS,
     STATE_FORMAT,
@@ -35,11 +36,15 @@ class NoiseStreams(PerEnvStreams):
     size, so evaluation never moves the training streams. ``NoiseResetVecEnv`` restarts the
     training stream of each env at its episode end. Pickling (sbx saves its policy in the
     model's zip with cloudpickle) keeps only plain data: a JSON string, rebuilt and checked by
-    ``load_state_json``; no noise object is pickled.
+    ``load_state_json``; no noise object is pickled. A callable k_speed schedule is no data:
+    the JSON says ``"callable"`` and the callable travels beside it in sbx's pickle (as SB3
+    pickles a callable learning rate); the string form ``lin_<start>_<end>`` is plain JSON. A
+    schedule takes the training's progress from ``perlin_rl.sbx.NoiseProgressCallback``.
 
     It takes the arguments of ``perlin_rl.noise.streams.PerEnvStreams``.
     """
 
+    progress_callback = "perlin_rl.sbx.NoiseProgressCallback"
     # The observation the training VecEnv returned last (set by NoiseResetVecEnv): a `predict`
     # on exactly this array is the off-policy algorithm's own collection call.
     training_obs: Any = None
@@ -48,6 +53,7 @@ class NoiseStreams(PerEnvStreams):
         """Return the next step of every training stream, float32 ``(n_envs, action_dim)``."""
         if self.training is None:
             raise ValueError("the noise streams are not bound to a training env yet")
+        self.check_progress_source(self.training)
         return self.training.sample()
 
     def eval_eps(self, batch_size: int) -> np.ndarray:
@@ -93,8 +99,10 @@ class NoiseStreams(PerEnvStreams):
         training = header.get("training")
         if training is None:
             self.training = None
+            self.load_progress(None)
             return
         state = self._decode_training(training, header.get("arrays"))
+        self.load_progress(state)
         process = self._make(state["shape"], seed)
         process.load_state_dict(state)
         self.training = process
@@ -118,15 +126,26 @@ class NoiseStreams(PerEnvStreams):
         return state
 
     def __getstate__(self) -> dict[str, Any]:
-        return {
+        params = dict(self.params)
+        k_speed = params.get("k_speed")
+        schedule = as_k_speed(k_speed) if callable(k_speed) else None
+        if isinstance(schedule, CallableKSpeed):
+            params["k_speed"] = CALLABLE_FORM
+        data = {
             "kind": self.kind,
-            "params_json": json.dumps(self.params, default=jsonable),
+            "params_json": json.dumps(params, default=jsonable),
             "action_dim": self.action_dim,
             "state_json": self.state_json(),
         }
+        if isinstance(schedule, CallableKSpeed):
+            data["k_speed_callable"] = schedule.fn
+        return data
 
     def __setstate__(self, data: dict[str, Any]) -> None:
-        self.__init__(  # type: ignore[misc]
-            str(data["kind"]), json.loads(data["params_json"]), int(data["action_dim"]), 0
-        )
+        params = json.loads(data["params_json"])
+        if params.get("k_speed") == CALLABLE_FORM:
+            if not callable(data.get("k_speed_callable")):
+                raise _bad("its k_speed is a callable schedule, which the saved data does not hold")
+            params["k_speed"] = data["k_speed_callable"]
+        self.__init__(str(data["kind"]), params, int(data["action_dim"]), 0)  # type: ignore[misc]
         self.load_state_json(data["state_json"])
