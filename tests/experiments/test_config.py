@@ -287,3 +287,13 @@ def test_class_names_of_policy_kwargs_become_the_classes():
     assert (
         same.runs()[0].resolved()["ppo"] == validate(SweepConfig, GRID).runs()[0].resolved()["ppo"]
     )
+
+
+def test_a_k_speed_schedule_is_a_noise_parameter_of_a_config_and_a_bad_one_is_one_line():
+    arm = {"name": "perlin-lin", "kind": "perlin", "noise_kwargs": {"k_speed": "lin_0.05_0.33"}}
+    config = validate(SweepConfig, {**GRID, "noises": [arm]})
+    assert config.runs()[0].resolved_noise_kwargs() == {"k_speed": "lin_0.05_0.33"}
+    bad = {**arm, "noise_kwargs": {"k_speed": "lin_0.05"}}
+    with pytest.raises(ValueError, match=re.escape("got 'lin_0.05'")) as caught:
+        validate(SweepConfig, {**GRID, "noises": [bad]})
+    assert "\n" not in str(caught.value)

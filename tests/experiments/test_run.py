@@ -70,3 +70,13 @@ def test_env_kwargs_build_the_training_and_evaluation_envs():
     records = run_training(config, None)
     assert sum(r.episodes for r in records if r.kind == "train") == 48
     assert all(-2.0 <= r.return_mean <= 0.0 for r in records if r.kind == "eval")
+
+
+@pytest.mark.slow
+def test_a_k_speed_schedule_runs_through_the_sb3_engine():
+    # The engine passes the progress callback: without it the first rollout would be refused.
+    noise = {"name": "perlin-lin", "kind": "perlin", "noise_kwargs": {"k_speed": "lin_0.05_0.33"}}
+    config = validate(RunConfig, {**CONFIG, "noise": noise, "save_model": False})
+    records = run_training(config, None)
+    assert [r.timestep for r in records if r.kind == "eval"] == [0, 512, 1024]
+    assert all(r.msj is not None for r in records if r.kind == "eval")

@@ -74,7 +74,7 @@ def run_training(
     :return: the evaluation and training records, in time order
     """
     from perlin_rl.envs import actions_are, make_env
-    from perlin_rl.sb3 import make_model
+    from perlin_rl.sb3 import NoiseProgressCallback, make_model
 
     torch.set_num_threads(1)
 
@@ -121,7 +121,9 @@ def run_training(
         with warnings.catch_warnings(), tensorboard_thread_errors_deferred():
             # SB3's progress bar is tqdm.rich, which warns that it is experimental.
             warnings.simplefilter("ignore", TqdmExperimentalWarning)
-            model.learn(config.timesteps, callback=callback, progress_bar=progress_bar)
+            # The progress callback gives a k_speed schedule its speed at each rollout's start.
+            callbacks = [callback, NoiseProgressCallback()]
+            model.learn(config.timesteps, callback=callbacks, progress_bar=progress_bar)
         if out is not None and config.save_model:
             models = Path(out) / "models"
             models.mkdir(parents=True, exist_ok=True)
