@@ -65,7 +65,7 @@ def test_a_traced_speeds_offset_is_exact_as_in_float64(speed: float) -> None:
 
 SCHEDULES = [
     ("perlin", {"k_speed": "lin_0.05_0.33"}),
-    ("perlin", {"k_speed": lambda p: 0.05 + 0.28 * (1 - p) ** 2}),
+    ("perlin", {"k_speed": lambda p: 0.05 + 0.28 * jnp.square(1 - p)}),
     ("harmonic_perlin", {"k_speed": "lin_0.1_0.12", "octaves": 3}),
     ("dirty_perlin", {"k_speed": "lin_0.33_0.05"}),
     ("perlin", {"k_speed": "lin_0.05_0.33", "restart": "never", "lines": "shared"}),

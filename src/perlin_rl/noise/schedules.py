@@ -92,10 +92,9 @@ class KSpeedSchedule(ABC):
         :param name: the parameter name used in the error message
         """
         raw = self(check_progress(progress_remaining))
-        return check_k_speed(
-            float(raw) if isinstance(raw, Real) else raw,
-            f"{name} at progress_remaining {progress_remaining:g}",
-        )
+        # A JAX-traceable callable returns a 0-d array even for a float progress.
+        number = float(raw) if getattr(raw, "shape", None) == () else raw
+        return check_k_speed(number, f"{name} at progress_remaining {progress_remaining:g}")
 
     def check(self, scale: float = 1.0, name: str = "k_speed") -> None:
         """Refuse a schedule whose speed times `scale` leaves (0, inf) or hits an integer.
