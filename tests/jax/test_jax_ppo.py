@@ -272,6 +272,23 @@ def test_the_engine_trains_the_configs_std(monkeypatch: pytest.MonkeyPatch) -> N
     assert policy_std(SweepConfig(envs=[ENV], noises=["perlin"], seeds=1)) == "sb3"
 
 
+def test_the_engine_hands_a_k_speed_schedule_to_the_jax_noise(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import perlin_rl.jax.ppo.trainer as trainer
+
+    seen: dict[str, object] = {}
+
+    def record(*args: object, **kwargs: object) -> None:
+        seen["noise_params"] = kwargs["noise_params"]
+
+    monkeypatch.setattr(trainer, "train_many", record)
+    arm = {"name": "perlin-lin", "kind": "perlin", "noise_kwargs": {"k_speed": "lin_0.1_0.33"}}
+    config = SweepConfig(envs=[ENV], noises=[arm, "perlin"], seeds=1)
+    train_programs(config, config.runs(), lambda message: None)
+    assert seen["noise_params"] == [{"k_speed": "lin_0.1_0.33"}, {"k_speed": 0.33}]
+
+
 @pytest.mark.slow
 def test_two_lanes_train_with_the_softplus_std_and_the_published_noises() -> None:
     runs = train_many(
