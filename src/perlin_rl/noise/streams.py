@@ -1,7 +1,8 @@
 """What the framework drop-ins' per-env noise streams share: bookkeeping, checks, state header.
 
-Framework-free, so that ``perlin_rl.sb3`` and ``perlin_rl.sbx`` use one copy without importing
-each other; each keeps its own way of carrying the arrays (tensors, base64 JSON).
+Also the training's progress that k_speed schedules follow (`ProgressTarget`). Framework-free,
+so that ``perlin_rl.sb3`` and ``perlin_rl.sbx`` use one copy without importing each other; each
+keeps its own way of carrying the arrays (tensors, base64 JSON).
 """
 
 from __future__ import annotations
