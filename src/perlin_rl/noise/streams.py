@@ -16,7 +16,7 @@ import numpy as np
 
 from perlin_rl.noise.base import NoiseProcess, check_progress
 from perlin_rl.noise.registry import check_exploration, make_noise
-from perlin_rl.noise.schedules import KSpeedSchedule
+from perlin_rl.noise.schedules import KSpeedSchedule, training_progress
 
 STATE_FORMAT = 1
 # The entries of a process's state_dict that are not arrays: they travel in the JSON header.
@@ -94,6 +94,44 @@ def progress_targets(*candidates: Any) -> list[ProgressTarget]:
     :param candidates: a model's noise holders, None or foreign objects allowed
     """
     return [candidate for candidate in candidates if isinstance(candidate, ProgressTarget)]
+
+
+class ProgressFollowing:
+    """The body of a framework's ``NoiseProgressCallback``: hands its noise the progress.
+
+    Mixed in before SB3's ``BaseCallback`` (by the SB3 and sbx drop-ins alike, whose ``learn``
+    is SB3's); it reads only what that base gives a callback: ``self.model`` (its
+    ``num_timesteps``, ``policy.noise_streams``, ``action_noise``) and ``learn``'s locals.
+    At each rollout's start it computes SB3's ``1 - num_timesteps / total_timesteps`` and
+    hands it to the model's noise holders that follow a schedule.
+    """
+
+    model: Any
+    locals: dict[str, Any]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._total = 1
+        self._targets: list[ProgressTarget] = []
+
+    def _on_training_start(self) -> None:
+        self._total = int(self.locals["total_timesteps"])
+        streams = getattr(self.model.policy, "noise_streams", None)
+        self._targets = progress_targets(streams, self.model.action_noise)
+        for target in self._targets:
+            target.attach_progress(self)
+
+    def _on_rollout_start(self) -> None:
+        progress = training_progress(self.model.num_timesteps, self._total)
+        for target in self._targets:
+            target.set_progress(progress)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        for target in self._targets:
+            target.detach_progress(self)
 
 
 class PerEnvStreams(ProgressTarget):

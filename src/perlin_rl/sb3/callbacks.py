@@ -12,8 +12,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from perlin_rl.metrics import JerkMeter
-from perlin_rl.noise.schedules import training_progress
-from perlin_rl.noise.streams import ProgressTarget, progress_targets
+from perlin_rl.noise.streams import ProgressFollowing
 from perlin_rl.sb3.action_noise import ProcessActionNoise
 from perlin_rl.sb3.vec_env import attach_noise_resets
 
@@ -106,7 +105,7 @@ class AttachNoiseResets(BaseCallback):
         return True
 
 
-class NoiseProgressCallback(BaseCallback):
+class NoiseProgressCallback(ProgressFollowing, BaseCallback):
     """Tell the model's noise SB3's progress_remaining at each rollout's start: k_speed schedules.
 
     Pass it to ``learn`` (``model.learn(n, callback=NoiseProgressCallback())``, in a list with
@@ -117,27 +116,3 @@ class NoiseProgressCallback(BaseCallback):
     ``learn``'s locals) and hands it to the noisy policy's streams (training and evaluation)
     or to the ``ProcessActionNoise``; other models are left alone.
     """
-
-    def __init__(self) -> None:
-        super().__init__()
-        self._total = 1
-        self._targets: list[ProgressTarget] = []
-
-    def _on_training_start(self) -> None:
-        self._total = int(self.locals["total_timesteps"])
-        streams = getattr(self.model.policy, "noise_streams", None)
-        self._targets = progress_targets(streams, self.model.action_noise)
-        for target in self._targets:
-            target.attach_progress(self)
-
-    def _on_rollout_start(self) -> None:
-        progress = training_progress(self.model.num_timesteps, self._total)
-        for target in self._targets:
-            target.set_progress(progress)
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_training_end(self) -> None:
-        for target in self._targets:
-            target.detach_progress(self)
