@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from stable_baselines3 import PPO, TD3
+from stable_baselines3 import PPO, SAC, TD3
 
 from perlin_rl.noise import make_noise
 from perlin_rl.sb3 import (
@@ -104,6 +104,44 @@ def test_gsde_from_make_model_logs_smoothness_and_without_the_callback_nothing(c
 
 def test_exploration_std_needs_an_observation():
     model = PPO("MlpPolicy", pendulum_vec([5]), policy_kwargs={"log_std_init": -1.0})
-    assert exploration_std(model) is None
-    model._last_obs = model.env.reset()
-    assert exploration_std(model) == pytest.approx(np.exp(-1.0), rel=1e-6)
+    assert exploration_std(model, None) is None
+    assert exploration_std(model, model.env.reset()) == pytest.approx(np.exp(-1.0), rel=1e-6)
+
+
+class WithoutLastObs(ExplorationLogCallback):
+    """The log callback on a model that has no `_last_obs` (SB3's private) while it logs."""
+
+    def _on_rollout_end(self) -> None:
+        last_obs = self.model.__dict__.pop("_last_obs")
+        try:
+            assert not hasattr(self.model, "_last_obs")
+            super()._on_rollout_end()
+        finally:
+            self.model._last_obs = last_obs
+        self.seen.append((last_obs, self.locals["new_obs"], self.logger.name_to_value[STD_KEY]))
+
+    def _init_callback(self) -> None:
+        super()._init_callback()
+        self.seen: list[tuple[np.ndarray, np.ndarray, float]] = []
+
+
+@pytest.mark.parametrize("algo", ["PPO", "SAC"])
+def test_the_std_is_taken_at_the_observations_sb3_hands_the_callback(algo):
+    if algo == "PPO":
+        # One rollout of 2 x 16 steps, logged before its update.
+        model = PPO("MlpPolicy", pendulum_vec([5, 7]), n_steps=16, batch_size=32, n_epochs=1)
+    else:  # four rollouts of 2 x 4 steps; no update before 100 steps
+        model = SAC("MlpPolicy", pendulum_vec([5, 7]), learning_starts=100, train_freq=4)
+    callback = WithoutLastObs()
+    model.learn(32, callback=callback)
+    assert len(callback.seen) == (1 if algo == "PPO" else 4)
+    for last_obs, new_obs, std in callback.seen:
+        # The locals' `new_obs` are the envs' last observations, the ones SB3 keeps privately.
+        np.testing.assert_array_equal(new_obs, last_obs)
+        if algo == "PPO":  # state-independent: exp(log_std_init) = 1
+            assert std == pytest.approx(1.0, rel=1e-6)
+        else:  # SAC's std before tanh, state-dependent: at these observations
+            obs, _ = model.policy.obs_to_tensor(last_obs)
+            _, log_std, _ = model.actor.get_action_dist_params(obs)
+            log_std = log_std.detach()
+            assert std == pytest.approx(float(log_std.exp().mean()), rel=1e-5)

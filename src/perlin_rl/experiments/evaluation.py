@@ -153,7 +153,7 @@ class EvaluationCallback(BaseCallback):
         msj = self._meter.value()
         if msj is not None:
             self.logger.record(MSJ_KEY, msj)
-        std = exploration_std(self.model)
+        std = exploration_std(self.model, self.locals.get("new_obs"))
         if std is not None:
             self.logger.record(STD_KEY, std)
         self.records.append(

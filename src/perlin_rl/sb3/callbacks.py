@@ -9,6 +9,7 @@ import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs
 
 from perlin_rl.metrics import JerkMeter
 from perlin_rl.sb3.action_noise import ProcessActionNoise
@@ -18,27 +19,31 @@ MSJ_KEY = "rollout/action_msj"
 STD_KEY = "rollout/policy_std"
 
 
-def exploration_std(model: BaseAlgorithm) -> float | None:
-    """Return the mean std of the exploration at the model's last observations.
+def exploration_std(model: BaseAlgorithm, obs: VecEnvObs | None) -> float | None:
+    """Return the mean std of the exploration at the observations ``obs`` of the training envs.
 
     For Gaussian policies (PPO, A2C, TRPO, SAC, with or without gSDE) it is the policy's std
     (before tanh for SAC), averaged over action dims and envs; for TD3/DDPG with a
-    ``ProcessActionNoise`` it is the noise's ``sigma`` in the scaled action space.
+    ``ProcessActionNoise`` it is the noise's ``sigma`` in the scaled action space. A callback
+    passes the envs' last observations as SB3 hands them to it: ``self.locals["new_obs"]``
+    (the locals of ``collect_rollouts``, on- and off-policy).
 
     :param model: the algorithm
-    :return: the mean std, or None if the model has no observation yet or no Gaussian
+    :param obs: one observation per env (as the VecEnv returns them), or None
+    :return: the mean std, or None if there is no observation (and no ``ProcessActionNoise``)
+        or no Gaussian
     """
     if isinstance(model.action_noise, ProcessActionNoise):
         return float(model.action_noise.sigma.mean())
-    if model._last_obs is None:
+    if obs is None:
         return None
     policy = model.policy
-    obs, _ = policy.obs_to_tensor(model._last_obs)
+    tensor, _ = policy.obs_to_tensor(obs)
     with th.no_grad():
         if isinstance(policy, ActorCriticPolicy):
-            distribution = policy.get_distribution(obs)
+            distribution = policy.get_distribution(tensor)
         elif hasattr(policy, "actor") and hasattr(policy.actor, "get_action_dist_params"):
-            mean, log_std, kwargs = policy.actor.get_action_dist_params(obs)
+            mean, log_std, kwargs = policy.actor.get_action_dist_params(tensor)
             distribution = policy.actor.action_dist.proba_distribution(mean, log_std, **kwargs)
         else:
             return None
@@ -83,7 +88,7 @@ class ExplorationLogCallback(BaseCallback):
         if msj is not None:
             self.logger.record(MSJ_KEY, msj)
             self._recorded = True
-        std = exploration_std(self.model)
+        std = exploration_std(self.model, self.locals.get("new_obs"))
         if std is not None:
             self.logger.record(STD_KEY, std)
 
