@@ -29,6 +29,7 @@ from perlin_rl.experiments.config import SweepConfig
 from perlin_rl.experiments.config_parsing import build_sweep_config
 from perlin_rl.experiments.jax_engine import check_jax_sweep
 from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
+from perlin_rl.jax.ppo.evaluation import Evaluation
 from perlin_rl.jax.ppo.trainer import train_many
 
 MAZES = ("PerlinRL/MazeStatic-v1", "PerlinRL/MazeRandomGoal-v1")
@@ -420,35 +421,42 @@ def clipped_normal_second_moment(c: float) -> float:
 
 @pytest.mark.slow
 def test_train_many_on_the_maze_is_finite_and_seeded() -> None:
-    def train() -> Any:
-        return train_many(
-            "PerlinRL/MazeStatic-v1",
-            ["perlin", "white"],
-            [0, 1],
-            timesteps=4096,
-            eval_every=2048,
-            eval_episodes=2,
-            n_envs=1,
-        )
+    # Seeds 0 and 1, then the same seeds again in a second call of the compiled program (4
+    # lanes a call): the second run starts from its lanes' keys alone (its host envs too).
+    parts: list[list[tuple[int, int]]] = []
 
-    runs, again = train(), train()
-    for field, same in zip(runs.evaluations, again.evaluations, strict=True):
+    def keep(lanes: list[tuple[int, int]], _: Evaluation) -> None:
+        parts.append(lanes)
+
+    twice = train_many(
+        "PerlinRL/MazeStatic-v1",
+        ["perlin", "white"],
+        [0, 1, 0, 1],
+        timesteps=2048,
+        eval_every=2048,
+        eval_episodes=2,
+        n_envs=1,
+        max_lanes=4,
+        on_part=keep,
+    )
+    assert [sorted({s for _, s in lanes}) for lanes in parts] == [[0, 1], [2, 3]]
+    for field in twice.evaluations:
         values = np.asarray(field)
-        assert values.shape == (2, 2, 3)
-        np.testing.assert_array_equal(values, np.asarray(same))
-    ev = runs.evaluations
+        assert values.shape == (2, 4, 2)
+        np.testing.assert_array_equal(values[:, 2:], values[:, :2])
+    ev = Evaluation(*(np.asarray(field)[:, :2] for field in twice.evaluations))
     for field in (ev.return_mean, ev.stochastic_return_mean, ev.success_rate, ev.msj):
-        assert np.isfinite(np.asarray(field)).all()
+        assert np.isfinite(field).all()
     # Sparse reward: -0.0001 per step for up to 1000 steps (summed in float32), plus 1 on
     # reaching the goal.
-    returns = np.asarray(ev.stochastic_return_mean)
+    returns = ev.stochastic_return_mean
     assert np.all((returns >= -0.1 - 1e-5) & (returns <= 1.0))
     # The two seeds' noisy evaluation episodes go different ways.
-    assert not np.array_equal(np.asarray(ev.msj)[:, 0], np.asarray(ev.msj)[:, 1])
+    assert not np.array_equal(ev.msj[:, 0], ev.msj[:, 1])
     # The Point's actions are velocities: its jerk is the second difference of the executed
     # actions (as the SB3 harness takes it). Untrained (mean about 0, std 1), white noise
     # clipped to the box gives 6 Var(a) per dimension, 3 (v_forward + v_turn) over both;
     # the first difference would give a third of it. 2 episodes of about 1000 steps: within 15 %.
     expected = 3 * sum(clipped_normal_second_moment(c) for c in (1.0, 0.25))
-    white_start = np.asarray(ev.msj)[1, :, 0]
+    white_start = ev.msj[1, :, 0]
     np.testing.assert_allclose(white_start, expected, rtol=0.15)
