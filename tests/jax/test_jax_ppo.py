@@ -1,10 +1,13 @@
+import io
+import json
 import os
 import signal
 import subprocess
 import sys
 import time
-from contextlib import suppress
+from contextlib import redirect_stderr, redirect_stdout, suppress
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -18,6 +21,7 @@ from perlin_rl.jax.ppo.algorithm import TrainStats, count_step
 from perlin_rl.jax.ppo.evaluation import Evaluation
 from perlin_rl.jax.ppo.trainer import (
     LanePart,
+    ManyRuns,
     build_algorithm,
     lane_width,
     ppo_settings,
@@ -119,29 +123,55 @@ def _stored(out: Path) -> tuple[str | None, dict[tuple[str, str, int], dict]]:
         return store.get_meta("engine"), rows
 
 
-@pytest.mark.slow
-def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+class JaxSweep(NamedTuple):
+    """A finished jax sweep: its config, store, runs complete of all, printed lines, report."""
+
+    config: SweepConfig
+    out: Path
+    complete_and_total: tuple[int, int]
+    stdout: str
+    stderr: str
+    report: Path
+
+
+@pytest.fixture(scope="module")
+def jax_sweep(tmp_path_factory: pytest.TempPathFactory) -> JaxSweep:
+    """One sweep of both programs, perlin and white on 2 seeds, then gSDE's on the same seeds.
+
+    Compiled once per module (the engine's spawned process compiles each program): the tests
+    below read its store and lines.
+    """
     config = SweepConfig(
         envs=[ENV],
-        noises=["perlin", "white"],
+        noises=["perlin", "white", "gsde"],
         seeds=2,
         timesteps=4096,
         eval_every=2048,
         eval_episodes=2,
     )
-    summary = run_sweep(config, tmp_path, backend="jax")
-    assert (summary.complete, summary.total) == (4, 4)
-    # The size line of every backend, then compilation as a phase and a line per call.
-    out, err = capsys.readouterr()
-    assert "sweep: 4 runs (1 envs x 2 noises x 2 seeds) of 4,096 steps" in out
-    lines = [line for line in err.splitlines() if line.startswith("jax: ")]
+    out = tmp_path_factory.mktemp("jax_sweep")
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with redirect_stdout(stdout), redirect_stderr(stderr):
+        summary = run_sweep(config, out, backend="jax")
+    report = write_report(out, reps=50)
+    counts = (summary.complete, summary.total)
+    return JaxSweep(config, out, counts, stdout.getvalue(), stderr.getvalue(), report)
+
+
+@pytest.mark.slow
+def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(jax_sweep: JaxSweep) -> None:
+    assert jax_sweep.complete_and_total == (6, 6)
+    # The size line of every backend, then compilation as a phase and a line per call, for
+    # the noises' program and then gSDE's.
+    assert "sweep: 6 runs (1 envs x 3 noises x 2 seeds) of 4,096 steps" in jax_sweep.stdout
+    lines = [line for line in jax_sweep.stderr.splitlines() if line.startswith("jax: ")]
     assert lines[0] == f"jax: compiling {ENV} (2 noises x 2 seeds, 1 calls)"
     assert lines[1].startswith(f"jax: compiled {ENV} in ")
-    assert lines[2].startswith(f"jax: {ENV} call 1/1: 4/4 runs done, ")
-    assert lines[2].endswith(" steps/s") and len(lines) == 3
-    engine, rows = _stored(tmp_path)
+    assert lines[2].startswith(f"jax: {ENV} call 1/1: 4/6 runs done, ")
+    assert lines[2].endswith(" steps/s") and len(lines) == 6
+    assert lines[3] == f"jax: compiling {ENV} (1 noises x 2 seeds, 1 calls)"
+    assert lines[5].startswith(f"jax: {ENV} call 1/1: 6/6 runs done, ")
+    engine, rows = _stored(jax_sweep.out)
     assert engine == "jax"
     run = {
         (noise, seed): f"{ENV}:{noise}:{seed}" for noise in ("perlin", "white") for seed in (0, 1)
@@ -159,9 +189,9 @@ def test_two_seeds_by_two_noises_train_in_one_program_into_the_store(
         train = rows[run["perlin", seed], "train", 4096]
         assert train["episodes"] + rows[run["perlin", seed], "train", 2048]["episodes"] >= 4
         assert train["msj"] < 0.7 * rows[run["white", seed], "train", 4096]["msj"]
-    assert write_report(tmp_path, reps=50).is_file()
+    assert jax_sweep.report.is_file()
     # A resumed sweep has nothing left to do.
-    assert run_sweep(config, tmp_path, backend="jax").complete == 4
+    assert run_sweep(jax_sweep.config, jax_sweep.out, backend="jax").complete == 6
 
 
 @pytest.mark.parametrize(
@@ -198,22 +228,55 @@ def test_an_interrupted_engine_sends_the_calls_that_ended(monkeypatch: pytest.Mo
     assert sent[-1][1].startswith(f"jax: {ENV} call 1/1: 2/4 runs done, ")
 
 
-@pytest.mark.slow
-def test_calls_of_fewer_lanes_give_the_same_numbers() -> None:
+# Three noises on three seeds, in one call of 9 lanes or in calls of 3 (one seed each; padded
+# to 4 on 2 devices): the published Perlin and pink noises (of the softplus std they were
+# published with) and pink's default, which redraws its spare sequences across the lanes.
+NOISES, SEEDS = ["perlin", "pink", "pink"], [3, 4, 5]
+SHORT = {"timesteps": 2048, "eval_every": 2048, "eval_episodes": 1}
+PUBLISHED = {
+    "noise_params": [
+        {"k_speed": 0.33, "field": "perlin-noise", "normalize": "constant"}
+        | {"restart": "never", "lines": "shared"},
+        {"seq_len": 16384, "restart": "never", "variance": "colorednoise"},
+        {},
+    ],
+    "std": "softplus",
+}
+
+
+class SplitRuns(NamedTuple):
+    """The lanes in calls of at most 3 lanes, and each call's (noise, seed) lanes."""
+
+    runs: ManyRuns
+    parts: list[list[tuple[int, int]]]
+
+
+@pytest.fixture(scope="module")
+def in_one_call() -> ManyRuns:
+    """`NOISES` x `SEEDS` in one call (compiled once per module)."""
+    return train_many(ENV, NOISES, SEEDS, **SHORT, **PUBLISHED)
+
+
+@pytest.fixture(scope="module")
+def in_calls_of_three() -> SplitRuns:
+    """`NOISES` x `SEEDS` in calls of at most 3 lanes, on this process's one XLA device."""
     parts: list[list[tuple[int, int]]] = []
-    kwargs = {"timesteps": 2048, "eval_every": 2048, "eval_episodes": 1}
-    whole = train_many(ENV, ["perlin", "white"], [3, 4], **kwargs)
-    split = train_many(
-        ENV,
-        ["perlin", "white"],
-        [3, 4],
-        max_lanes=3,
-        on_part=lambda lanes, _: parts.append(lanes),
-        **kwargs,
-    )
-    # Two calls of one seed each (3 lanes hold one whole seed of two noises), seed by seed.
-    assert parts == [[(0, 0), (1, 0)], [(0, 1), (1, 1)]]
-    for got, want in zip(split.evaluations, whole.evaluations, strict=True):
+
+    def keep(lanes: list[tuple[int, int]], _: Evaluation) -> None:
+        parts.append(lanes)
+
+    runs = train_many(ENV, NOISES, SEEDS, max_lanes=3, on_part=keep, **SHORT, **PUBLISHED)
+    return SplitRuns(runs, parts)
+
+
+@pytest.mark.slow
+def test_calls_of_fewer_lanes_give_the_same_numbers(
+    in_one_call: ManyRuns, in_calls_of_three: SplitRuns
+) -> None:
+    # Calls of one seed each (3 lanes hold one whole seed of three noises), seed by seed.
+    assert in_calls_of_three.parts == [[(0, s), (1, s), (2, s)] for s in range(3)]
+    split, whole = in_calls_of_three.runs.evaluations, in_one_call.evaluations
+    for got, want in zip(split, whole, strict=True):
         np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-4)
 
 
@@ -243,28 +306,15 @@ def test_the_engine_trains_the_configs_std(monkeypatch: pytest.MonkeyPatch) -> N
 
 
 @pytest.mark.slow
-def test_two_lanes_train_with_the_softplus_std_and_the_published_noises() -> None:
-    runs = train_many(
-        ENV,
-        ["perlin", "pink"],
-        [5],
-        timesteps=2048,
-        eval_every=2048,
-        eval_episodes=1,
-        noise_params=[
-            {"k_speed": 0.33, "field": "perlin-noise", "normalize": "constant"}
-            | {"restart": "never", "lines": "shared"},
-            {"seq_len": 16384, "restart": "never", "variance": "colorednoise"},
-        ],
-        std="softplus",
-    )
+def test_lanes_train_with_the_softplus_std_and_the_published_noises(in_one_call: ManyRuns) -> None:
+    runs = in_one_call
     assert runs.settings["std"] == "softplus" and runs.timesteps == 2048
     for field in runs.evaluations:
         assert np.all(np.isfinite(np.asarray(field)))
     returns = np.asarray(runs.evaluations.return_mean)
-    # One seed: both lanes start from the same networks (deterministic evaluation at step 0).
-    assert returns[0, 0, 0] == pytest.approx(returns[1, 0, 0], rel=1e-5)
-    assert np.asarray(runs.evaluations.timestep).tolist() == [[[0, 2048]], [[0, 2048]]]
+    # A seed's lanes start from the same networks (deterministic evaluation at step 0).
+    np.testing.assert_allclose(returns[1:, :, 0], returns[:2, :, 0], rtol=1e-5)
+    assert np.asarray(runs.evaluations.timestep).tolist() == [[[0, 2048]] * 3] * 3
 
 
 def test_the_engine_trains_gsde_in_a_program_of_its_own(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -286,52 +336,46 @@ def test_the_engine_trains_gsde_in_a_program_of_its_own(monkeypatch: pytest.Monk
 
 
 @pytest.mark.slow
-def test_a_sweep_with_gsde_writes_both_programs_runs_to_the_store(tmp_path: Path) -> None:
-    config = SweepConfig(
-        envs=[ENV],
-        noises=["perlin", "gsde"],
-        seeds=1,
-        timesteps=2048,
-        eval_every=2048,
-        eval_episodes=1,
-    )
-    summary = run_sweep(config, tmp_path, backend="jax")
-    assert (summary.complete, summary.total) == (2, 2)
-    _, rows = _stored(tmp_path)
+def test_a_sweep_with_gsde_writes_both_programs_runs_to_the_store(jax_sweep: JaxSweep) -> None:
+    _, rows = _stored(jax_sweep.out)
     for noise in ("perlin", "gsde"):
-        run = f"{ENV}:{noise}:0"
-        assert {k[2] for k in rows if k[0] == run and k[1] == "eval"} == {0, 2048}
-        assert np.isfinite(rows[run, "eval", 2048]["msj"])
-        assert rows[run, "train", 2048]["msj"] > 0
-    # One seed: gSDE's actor starts with the other arms' mean network.
-    start = [rows[f"{ENV}:{noise}:0", "eval", 0]["return_mean"] for noise in ("perlin", "gsde")]
-    assert start[0] == pytest.approx(start[1], rel=1e-5)
-    assert write_report(tmp_path, reps=50).is_file()
+        for seed in (0, 1):
+            run = f"{ENV}:{noise}:{seed}"
+            assert {k[2] for k in rows if k[0] == run and k[1] == "eval"} == {0, 2048, 4096}
+            assert np.isfinite(rows[run, "eval", 4096]["msj"])
+            assert rows[run, "train", 4096]["msj"] > 0
+    for seed in (0, 1):
+        # gSDE's actor starts with the other arms' mean network of the same seed.
+        start = [
+            rows[f"{ENV}:{noise}:{seed}", "eval", 0]["return_mean"] for noise in ("perlin", "gsde")
+        ]
+        assert start[0] == pytest.approx(start[1], rel=1e-5)
+    assert jax_sweep.report.is_file()
 
 
 _ON_TWO_DEVICES = """
-import sys
+import json, sys
 import numpy as np
 from perlin_rl.jax.ppo.trainer import train_many
 import jax
 assert len(jax.local_devices()) == 2, jax.local_devices()
-runs = train_many("MountainCarContinuous-v0", ["perlin", "pink"], [3, 4, 5], max_lanes=3,
-                  timesteps=2048, eval_every=2048, eval_episodes=1)
+noises, seeds, short, published = json.loads(sys.argv[2])
+runs = train_many("MountainCarContinuous-v0", noises, seeds, max_lanes=3, **short, **published)
 np.save(sys.argv[1], np.stack([np.asarray(x) for x in runs.evaluations]))
 """
 
 
 @pytest.mark.slow
-def test_lanes_split_over_two_cpu_devices_give_the_same_numbers(tmp_path: Path) -> None:
-    # Calls of 3 lanes on 2 devices: each call padded to 4, its lanes split 2 and 2.
+def test_lanes_split_over_two_cpu_devices_give_the_same_numbers(
+    tmp_path: Path, in_calls_of_three: SplitRuns
+) -> None:
+    # Calls of one seed's 3 lanes on 2 devices: each padded to 4, its lanes split 2 and 2;
+    # against the same calls on one device.
     out = tmp_path / "two_devices.npy"
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2"}
-    subprocess.run([sys.executable, "-c", _ON_TWO_DEVICES, str(out)], env=env, check=True)
-    one = train_many(
-        ENV, ["perlin", "pink"], [3, 4, 5], max_lanes=3, timesteps=2048, eval_every=2048,
-        eval_episodes=1,
-    )  # fmt: skip
-    want = np.stack([np.asarray(x) for x in one.evaluations])
+    lanes = json.dumps([NOISES, SEEDS, SHORT, PUBLISHED])
+    subprocess.run([sys.executable, "-c", _ON_TWO_DEVICES, str(out), lanes], env=env, check=True)
+    want = np.stack([np.asarray(x) for x in in_calls_of_three.runs.evaluations])
     np.testing.assert_allclose(np.load(out), want, rtol=1e-4, atol=1e-4)
 
 
