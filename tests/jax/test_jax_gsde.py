@@ -169,11 +169,11 @@ def test_gsde_beside_other_noises_is_refused_in_one_call() -> None:
 
 @pytest.mark.slow
 def test_two_vmapped_gsde_seeds_are_finite_and_reproducible() -> None:
+    # Seeds 0 and 1 in one call, then seed 1 again in a second call of the same program (two
+    # lanes a call, the second padded with a copy): at lane 0, not 1, beside itself, not seed 0.
     kwargs = {"timesteps": 2048, "eval_every": 2048, "eval_episodes": 1}
-    runs = train_many(ENV, ["gsde"], [0, 1], **kwargs)
+    runs = train_many(ENV, ["gsde"], [0, 1, 1], max_lanes=2, **kwargs)
     assert runs.settings["num_epochs"] == 20 and runs.timesteps == 2048
     for field in runs.evaluations:
         assert np.all(np.isfinite(np.asarray(field)))
-    again = train_many(ENV, ["gsde"], [1], **kwargs)
-    for got, want in zip(again.evaluations, runs.evaluations, strict=True):
-        np.testing.assert_allclose(np.asarray(got)[0, 0], np.asarray(want)[0, 1], rtol=1e-4)
+        np.testing.assert_allclose(np.asarray(field)[0, 2], np.asarray(field)[0, 1], rtol=1e-4)
