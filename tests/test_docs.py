@@ -145,15 +145,20 @@ def test_python_snippets_run(page: Path, tmp_path: Path, monkeypatch: pytest.Mon
             exec(compile(block, f"{page.name} snippet", "exec"), namespace)
 
 
-# A JAX training snippet runs as a reader runs it, in an interpreter of its own, on 2 seeds (as
-# the SB3 snippets' learn is cut short), with a bound that turns a hang into a failure: XLA's CPU
-# runtime once hung in these programs (LAPACK's batched QR in the network init, docs/jax.md).
+# A JAX training snippet runs as a reader runs it, in an interpreter of its own, on 2 seeds and a
+# budget of 2048 steps (up to whole evaluation periods; as the SB3 snippets' learn is cut short),
+# with a bound that turns a hang into a failure: XLA's CPU runtime once hung in these programs
+# (LAPACK's batched QR in the network init, docs/jax.md).
 JAX_SNIPPET_TIMEOUT = 600
-JAX_SNIPPET_SEEDS = re.compile(r"seeds=range\(\d+\)")
+JAX_SNIPPET_BUDGET = {
+    re.compile(r"seeds=range\(\d+\)"): "seeds=range(2)",
+    re.compile(r"\b(timesteps|eval_every)=[\d_]+"): r"\1=2048",
+}
 
 
 def run_in_fresh_interpreter(block: str, page: Path, cwd: Path) -> None:
-    block = JAX_SNIPPET_SEEDS.sub("seeds=range(2)", block)
+    for pattern, budget in JAX_SNIPPET_BUDGET.items():
+        block = pattern.sub(budget, block)
     try:
         done = subprocess.run(
             [sys.executable, "-c", block],
