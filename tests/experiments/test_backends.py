@@ -82,18 +82,20 @@ def test_the_jax_backend_keeps_what_its_process_sent_and_fails_the_rest(tmp_path
 
 @pytest.mark.slow
 def test_local_and_ray_backends_give_the_same_complete_store(tmp_path, local_ray):
-    config = validate(SweepConfig, TINY)
+    # Pendulum's evaluation episodes are 200 steps (MountainCar's 999): two rollouts per run.
+    config = validate(
+        SweepConfig, {**TINY, "envs": ["Pendulum-v1"], "timesteps": 1024, "eval_every": 512}
+    )
     local = run_sweep(config, tmp_path / "local", backend="local", workers=2)
     remote = run_sweep(config, tmp_path / "ray", backend="ray", workers=2)
     assert (local.complete, remote.complete) == (4, 4)
     on_local, on_ray = records_by_run(tmp_path / "local"), records_by_run(tmp_path / "ray")
     assert on_local == on_ray
-    # Each run: evaluations at 0, 1024 and 2048, and a train record per rollout of 512 steps.
+    # Each run: evaluations at 0, 512 and 1024, and a train record per rollout of 512 steps.
     for rows in on_local.values():
         kinds = [(row[1], row[0]) for row in rows]
         assert sorted(kinds) == sorted(
-            [("eval", 0), ("eval", 1024), ("eval", 2048)]
-            + [("train", t) for t in (512, 1024, 1536, 2048)]
+            [("eval", 0), ("eval", 512), ("eval", 1024), ("train", 512), ("train", 1024)]
         )
     assert len({tuple(rows) for rows in on_local.values()}) == 4  # seeds and noises differ
     assert (tmp_path / "ray" / "tb").is_dir()
