@@ -6,19 +6,21 @@ from stable_baselines3.common.evaluation import evaluate_policy
 
 from perlin_rl.sbx import make_model
 
-# Budgets measured on this 2-core machine (seed 0): PPO 100k steps 46 s of CPU (return -248),
-# SAC 8k 17 s (-163), TD3 5k 9 s (-164); a random policy scores about -1200.
+# Budgets measured on this 2-core machine (seed 0): PPO 64k steps (16 rollouts of 4 x 1024) in
+# minibatches of 256, 20 epochs at lr 3e-3, 18 s of CPU (return -211; the former batch 64, 10
+# epochs at lr 1e-3 took 100k steps, 46 s, for -248), SAC 8k 17 s (-163), TD3 5k 9 s (-164); a
+# random policy scores about -1200.
 CASES = {
     "PPO": (
-        100_000,
+        65_536,
         {
             "n_steps": 1024,
-            "batch_size": 64,
+            "batch_size": 256,
             "gae_lambda": 0.95,
             "gamma": 0.9,
-            "n_epochs": 10,
+            "n_epochs": 20,
             "ent_coef": 0.0,
-            "learning_rate": 1e-3,
+            "learning_rate": 3e-3,
             "clip_range": 0.2,
             "policy_kwargs": {"log_std_init": -1.0},
         },
