@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from stable_baselines3 import PPO, SAC, TD3
-from stable_baselines3.common.callbacks import BaseCallback
 
 from perlin_rl.noise import make_noise
 from perlin_rl.sb3 import (
@@ -15,6 +14,7 @@ from perlin_rl.sb3 import (
     exploration_std,
     make_model,
 )
+from speed_recording import SpeedAtRolloutStart
 
 from .helpers import pendulum_vec
 
@@ -149,21 +149,6 @@ def test_the_std_is_taken_at_the_observations_sb3_hands_the_callback(algo):
             assert std == pytest.approx(float(log_std.exp().mean()), rel=1e-5)
 
 
-class _SpeedAtRolloutStart(BaseCallback):
-    """Records the training process's k_speed at each rollout's start (after the progress)."""
-
-    def __init__(self, process_of) -> None:
-        super().__init__()
-        self.process_of = process_of
-        self.speeds: list[float] = []
-
-    def _on_rollout_start(self) -> None:
-        self.speeds.append(self.process_of(self.model).k_speed)
-
-    def _on_step(self) -> bool:
-        return True
-
-
 def test_a_schedule_without_the_progress_callback_refuses_to_collect_naming_it():
     model = make_model(
         "PPO",
@@ -188,7 +173,7 @@ def test_ppo_takes_sb3s_progress_at_each_rollout_start_evaluation_streams_too():
         batch_size=16,
         n_epochs=1,
     )
-    record = _SpeedAtRolloutStart(lambda m: m.policy.noise_streams.training)
+    record = SpeedAtRolloutStart(lambda m: m.policy.noise_streams.training)
     model.learn(64, callback=[NoiseProgressCallback(), record])
     np.testing.assert_allclose(record.speeds, [0.05, 0.12, 0.19, 0.26], rtol=0, atol=1e-15)
     streams = model.policy.noise_streams
@@ -208,6 +193,6 @@ def test_td3s_action_noise_takes_the_progress_of_each_collection():
         learning_starts=20,
         seed=0,
     )
-    record = _SpeedAtRolloutStart(lambda m: m.action_noise.process)
+    record = SpeedAtRolloutStart(lambda m: m.action_noise.process)
     model.learn(40, callback=[NoiseProgressCallback(), record])
     np.testing.assert_allclose(record.speeds, [0.05, 0.12, 0.19, 0.26], rtol=0, atol=1e-15)

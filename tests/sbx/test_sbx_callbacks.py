@@ -8,30 +8,15 @@ import pickle
 
 import numpy as np
 import pytest
-from stable_baselines3.common.callbacks import BaseCallback
 
 from perlin_rl.sbx import NoiseProgressCallback, NoiseStreams, make_model
+from speed_recording import SpeedAtRolloutStart
 
 SCHEDULE = "lin_0.05_0.33"
 
 
 def _quadratic(progress):
     return 0.05 + 0.28 * (1 - progress) ** 2
-
-
-class _SpeedAtRolloutStart(BaseCallback):
-    """Records the training process's k_speed at each rollout's start (after the progress)."""
-
-    def __init__(self, process_of) -> None:
-        super().__init__()
-        self.process_of = process_of
-        self.speeds: list[float] = []
-
-    def _on_rollout_start(self) -> None:
-        self.speeds.append(self.process_of(self.model).k_speed)
-
-    def _on_step(self) -> bool:
-        return True
 
 
 def test_a_schedule_without_the_progress_callback_refuses_to_collect_naming_it(pendulum_vec):
@@ -54,11 +39,11 @@ def test_ppo_and_td3_take_sb3s_progress_at_each_rollout_start(pendulum_vec):
         batch_size=16,
         n_epochs=1,
     )
-    record = _SpeedAtRolloutStart(lambda m: m.policy.noise_streams.training)
+    record = SpeedAtRolloutStart(lambda m: m.policy.noise_streams.training)
     ppo.learn(64, callback=[NoiseProgressCallback(), record])
     np.testing.assert_allclose(record.speeds, expected, rtol=0, atol=1e-15)
     td3 = make_model("TD3", pendulum_vec, noise_kwargs={"k_speed": SCHEDULE}, seed=0, train_freq=8)
-    record = _SpeedAtRolloutStart(lambda m: m.action_noise.process)
+    record = SpeedAtRolloutStart(lambda m: m.action_noise.process)
     td3.learn(64, callback=[NoiseProgressCallback(), record])
     np.testing.assert_allclose(record.speeds, expected, rtol=0, atol=1e-15)
 
