@@ -28,19 +28,24 @@ from perlin_rl.experiments.sweep.ray_backend import connect_ray
 def ray_calls(runs: Sequence[RunConfig], max_lanes: int) -> list[list[RunConfig]]:
     """Split runs into the engine's calls: per env and program, the seeds that fill the lanes.
 
-    Every noise of a seed is in the seed's call, as in the local engine (`lane_width`), so a
-    run's numbers do not depend on where it trained.
+    The seeds of a call are the local engine's (`lane_width`): every noise of a seed in the
+    seed's call where they fit, so a run's numbers do not depend on where it trained.
 
     :param runs: the runs to train
     :param max_lanes: the most lanes per call
     :return: the calls' runs, in the local engine's order
     """
+    from perlin_rl.jax.ppo.trainer import lane_width
+
     calls = []
     for env in dict.fromkeys(run.env for run in runs):
         for group in program_groups([run for run in runs if run.env == env]):
             n_noises = len({run.noise.name for run in group})
             seeds = sorted({run.seed for run in group})
-            per_call = max(1, max_lanes // n_noises)
+            # Where a seed's noises exceed a call, the task holds one seed and the trainer
+            # splits it into calls as the local engine does.
+            width = lane_width(n_noises, n_noises * len(seeds), max_lanes)
+            per_call = max(1, width // n_noises)
             for start in range(0, len(seeds), per_call):
                 chunk = set(seeds[start : start + per_call])
                 calls.append([run for run in group if run.seed in chunk])
