@@ -69,3 +69,18 @@ def devices_checking_programs(
     send(("say", f"fake engine: {len(runs)} runs"))
     for run in runs:
         send(("done", run.run_id, expected_records(run), 1.0))
+
+
+def node_reporting_programs(
+    config: SweepConfig, runs: Sequence[RunConfig], send: Callable[[tuple], None]
+) -> None:
+    # A jax engine's programs that say which Ray node trained them, with how many XLA devices.
+    import ray
+
+    flags = os.environ.get("XLA_FLAGS", "")
+    devices = flags.rsplit("--xla_force_host_platform_device_count=", 1)[-1].split()[0]
+    time.sleep(float(os.environ.get("FAKE_RUN_SECONDS", "0")))  # tasks overlap: both nodes busy
+    node = ray.get_runtime_context().get_node_id()
+    send(("say", f"fake engine on node {node} with {devices} XLA devices: {len(runs)} runs"))
+    for run in runs:
+        send(("done", run.run_id, expected_records(run), 1.0))

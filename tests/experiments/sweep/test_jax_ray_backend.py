@@ -1,3 +1,10 @@
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 import sweep_fakes
 
@@ -96,3 +103,27 @@ def test_the_jax_engine_on_ray_writes_the_numbers_of_the_local_engine(tmp_path, 
         with ResultsStore.in_dir(tmp_path / out) as store:
             stored.append((store.records(), store.get_meta("engine")))
     assert stored[0][0] == stored[1][0] and stored[1][1] == "jax"
+
+
+@pytest.mark.slow
+def test_calls_run_as_tasks_on_both_nodes_of_a_two_node_cluster(tmp_path) -> None:
+    # In a process of its own: this session's Ray is initialised already.
+    here = Path(__file__).parent
+    path = os.pathsep.join(filter(None, [str(here), os.environ.get("PYTHONPATH")]))
+    env = {**os.environ, "PYTHONPATH": path, "FAKE_RUN_SECONDS": "5"}
+    done = subprocess.run(
+        [sys.executable, str(here / "_two_node_jax_sweep.py"), str(tmp_path)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads(done.stdout.strip().splitlines()[-1])
+    # A task asks for the smallest node's CPUs (1) and sets XLA up with that many devices.
+    assert summary == {"devices": 1, "complete": 6, "failures": {}, "records_right": True}
+    said = re.findall(r"fake engine on node (\w+) with (\d+) XLA devices: (\d+) runs", done.stderr)
+    assert len(said) == 3 and {devices for _, devices, _ in said} == {"1"}
+    assert {runs for _, _, runs in said} == {"2"}
+    # Three one-CPU tasks of 5 s on 2 + 1 CPUs overlap, so both nodes train.
+    assert len({node for node, _, _ in said}) == 2
