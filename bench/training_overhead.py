@@ -6,7 +6,9 @@ dim) and HalfCheetah-v5 (6 dims), 4 envs, in two settings: the paper's base hype
 (appendix C, table 1) and a collection-dominated one (the same with one epoch, so the rollout,
 where the noise is drawn and the restarts happen, is most of the time). Repeats are
 interleaved so load from other processes hits every variant alike, and every ratio is against
-plain SB3. Run: ``.venv/bin/python bench/training_overhead.py [--repeats 7] [--rollouts 3]
+plain SB3. A second copy of plain SB3 (the control) runs beside them: its ratio to the first,
+which can differ from 1 only by chance, shows how finely the method resolves a ratio on this
+machine. Run: ``.venv/bin/python bench/training_overhead.py [--repeats 7] [--rollouts 3]
 [--variants "sb3 MlpPolicy,white,perlin"] [--settings "collection-dominated"]``.
 """
 
@@ -33,6 +35,8 @@ from perlin_rl.sb3 import make_model
 
 ENVS = ("MountainCarContinuous-v0", "HalfCheetah-v5")
 REFERENCE = "sb3 MlpPolicy"
+# The reference once more: its ratio to the reference is the method's resolution.
+CONTROL = "sb3 MlpPolicy, control"
 N_ENVS = 4
 # Table 1: 2048 samples per rollout over 4 envs, batch 128, 10 epochs; gSDE 20 epochs, batch 2048.
 BASE = {
@@ -70,7 +74,8 @@ def variants(setting: str) -> dict[str, Callable[[VecNormalize, int], BaseAlgori
     base, gsde_own = SETTINGS[setting]
     gsde = {**base, **gsde_own}
     return {
-        "sb3 MlpPolicy": lambda env, seed: PPO("MlpPolicy", env, seed=seed, **base),
+        REFERENCE: lambda env, seed: PPO("MlpPolicy", env, seed=seed, **base),
+        CONTROL: lambda env, seed: PPO("MlpPolicy", env, seed=seed, **base),
         "white": lambda env, seed: make_model("PPO", env, noise="white", seed=seed, **base),
         "perlin": lambda env, seed: make_model(
             "PPO", env, noise="perlin", noise_kwargs={"k_speed": 0.33}, seed=seed, **base
@@ -153,7 +158,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=7, help="interleaved runs per variant")
     parser.add_argument("--rollouts", type=int, default=3, help="PPO iterations per run")
     parser.add_argument(
-        "--variants", help=f"comma-separated variants to run (default all; {REFERENCE} always)"
+        "--variants",
+        help=f"comma-separated variants to run (default all; {REFERENCE} and its control always)",
     )
     parser.add_argument(
         "--settings", help=f"comma-separated settings (default all: {', '.join(SETTINGS)})"
@@ -169,7 +175,7 @@ def main() -> None:
             parser.error(f"unknown settings {unknown}; choose one of: {', '.join(SETTINGS)}")
     names = list(variants(settings[0]))
     if args.variants:
-        chosen = {REFERENCE, *(name.strip() for name in args.variants.split(","))}
+        chosen = {REFERENCE, CONTROL, *(name.strip() for name in args.variants.split(","))}
         unknown = sorted(chosen - set(names))
         if unknown:
             parser.error(f"unknown variants {unknown}; choose one of: {', '.join(names)}")
@@ -197,7 +203,8 @@ def main() -> None:
         f"each run {args.rollouts} PPO iterations ({args.rollouts * BASE['n_steps'] * N_ENVS} "
         "env steps) plus one rollout collected alone. Rates: the best run of each variant; "
         f"ratios: the median over rounds of the variant's rate over {REFERENCE}'s in the same "
-        "round, which cancels load that drifts between rounds\n"
+        "round, which cancels load that drifts between rounds, with their interquartile range; "
+        f"{CONTROL!r} is plain SB3 again, so its ratio shows the resolution\n"
     )
     print(
         "| setting | env | noise | steps/s, CPU time | vs sb3 | steps/s, wall | vs sb3 "
@@ -220,7 +227,9 @@ def main() -> None:
                     # disturbed estimate of a variant's own cost.
                     best = max(rate[column] for rate in mine)
                     ratios = [m[column] / r[column] for m, r in zip(mine, reference, strict=True)]
-                    cells += [f"{best:.0f}", f"{statistics.median(ratios):.3f}"]
+                    low, _, high = statistics.quantiles(ratios, n=4)
+                    median = statistics.median(ratios)
+                    cells += [f"{best:.0f}", f"{median:.3f} [{low:.3f}, {high:.3f}]"]
                 print("| " + " | ".join(cells) + " |")
     print("\nOne collection `policy(obs)` call (4 envs, no gradients), fastest block, in us:\n")
     print("| env | " + " | ".join(names) + " |")
