@@ -1,4 +1,3 @@
-import hashlib
 import io
 import json
 import os
@@ -229,33 +228,39 @@ def test_an_interrupted_engine_sends_the_calls_that_ended(monkeypatch: pytest.Mo
     assert sent[-1][1].startswith(f"jax: {ENV} call 1/1: 2/4 runs done, ")
 
 
-def _digest(evaluations: Evaluation, lane: int) -> str:
-    data = b"".join(np.ascontiguousarray(np.asarray(x)[lane]).tobytes() for x in evaluations)
-    return hashlib.sha256(data).hexdigest()[:16]
-
-
 @pytest.mark.slow
 def test_a_k_speed_schedule_trains_beside_constant_lanes_that_keep_their_numbers() -> None:
     # Two rollouts of 4 x 512 steps: the schedule's speed is 0.1 for the first, 0.215 for the
     # second, and 0.33 at the final evaluation (progress 0).
-    runs = train_many(
-        ENV,
-        ["perlin"] * 3,
-        [3],
-        timesteps=4096,
-        eval_every=4096,
-        eval_episodes=1,
-        noise_params=[{"k_speed": 0.33}, {"k_speed": 0.1}, {"k_speed": "lin_0.1_0.33"}],
-    )
-    # The constant lanes' evaluations, bit for bit those of the code before k_speed schedules
-    # (commit 5cc6c86, whose third lane was a constant 0.2).
-    assert _digest(runs.evaluations, 0) == "0956e8c33aeac58c"
-    assert _digest(runs.evaluations, 1) == "f0f04b30097e2cb1"
-    msj = np.asarray(runs.evaluations.msj)[:, 0]
+    constant = {"k_speed": 0.2}
+    schedule = {"k_speed": "lin_0.1_0.33"}
+    runs = {
+        name: train_many(
+            ENV,
+            ["perlin"] * 3,
+            [3],
+            timesteps=4096,
+            eval_every=4096,
+            eval_episodes=1,
+            noise_params=[{"k_speed": 0.33}, {"k_speed": 0.1}, third],
+        )
+        for name, third in (("constant", constant), ("schedule", schedule))
+    }
+    # The constant lanes' evaluations are bit for bit the same beside a schedule as beside a
+    # constant third lane (float bits depend on the CPU's vector units, so the reference is
+    # computed here rather than stored).
+    for field, mine, theirs in zip(
+        runs["schedule"].evaluations._fields,
+        runs["schedule"].evaluations,
+        runs["constant"].evaluations,
+        strict=True,
+    ):
+        assert np.array_equal(np.asarray(mine)[:2], np.asarray(theirs)[:2]), field
+    msj = np.asarray(runs["schedule"].evaluations.msj)[:, 0]
     # The noisy evaluation's jerk follows the speed: about 0.06 at 0.1, 0.45 at 0.33.
     assert msj[2, 0] < 2 * msj[1, 0]
     assert msj[2, -1] > 4 * msj[1, -1]
-    assert np.isfinite(np.asarray(runs.evaluations.return_mean)).all()
+    assert np.isfinite(np.asarray(runs["schedule"].evaluations.return_mean)).all()
 
 
 # Three noises on three seeds, in one call of 9 lanes or in calls of 3 (one seed each; padded
