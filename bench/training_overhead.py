@@ -73,9 +73,13 @@ def variants(setting: str) -> dict[str, Callable[[VecNormalize, int], BaseAlgori
     """Return, per variant, a function building its PPO model of ``setting`` on an env."""
     base, gsde_own = SETTINGS[setting]
     gsde = {**base, **gsde_own}
+
+    def plain(env: VecNormalize, seed: int) -> BaseAlgorithm:
+        return PPO("MlpPolicy", env, seed=seed, **base)
+
     return {
-        REFERENCE: lambda env, seed: PPO("MlpPolicy", env, seed=seed, **base),
-        CONTROL: lambda env, seed: PPO("MlpPolicy", env, seed=seed, **base),
+        REFERENCE: plain,
+        CONTROL: plain,
         "white": lambda env, seed: make_model("PPO", env, noise="white", seed=seed, **base),
         "perlin": lambda env, seed: make_model(
             "PPO", env, noise="perlin", noise_kwargs={"k_speed": 0.33}, seed=seed, **base

@@ -19,7 +19,7 @@ from ray.cluster_utils import Cluster
 
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep.driver import drive
 from perlin_rl.experiments.sweep.jax_ray_backend import JaxRayBackend
 from perlin_rl.experiments.sweep.planning import plan
@@ -27,12 +27,6 @@ from perlin_rl.experiments.sweep.ray_backend import LOOPBACK
 
 CONFIG = {"envs": ["MountainCarContinuous-v0"], "noises": ["perlin", "white"], "seeds": 3}
 NODE = {"node_ip_address": LOOPBACK, "include_dashboard": False}
-
-
-def stored_rows(store: ResultsStore, run_id: str) -> list[tuple]:
-    """Return a run's stored evaluations as the tuples of their records."""
-    rows = store.records(run_id)
-    return [astuple(EvalRecord(**{k: v for k, v in row.items() if k != "run_id"})) for row in rows]
 
 
 def main(out: str) -> None:
@@ -54,8 +48,9 @@ def main(out: str) -> None:
             )
             devices = backend.devices
             summary = drive(store, todo, backend, len(todo))
+            stored = sweep_fakes.records_by_run(store)
             right = all(
-                sorted(stored_rows(store, run.run_id))
+                sorted(stored.get(run.run_id, []))
                 == sorted(astuple(r) for r in sweep_fakes.expected_records(run))
                 for run in todo
             )

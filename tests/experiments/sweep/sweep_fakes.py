@@ -8,11 +8,13 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import astuple
 from pathlib import Path
 
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store.results_store import EvalRecord
+from perlin_rl.experiments.engines.jax_engine import HOST_DEVICES_FLAG
+from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
 
 EVALS = (0, 50, 100)
 
@@ -24,6 +26,15 @@ def expected_records(config: RunConfig) -> list[EvalRecord]:
     ]
     records.append(EvalRecord(100, "train", base, 1.0, None, None, 0.2, 3))
     return records
+
+
+def records_by_run(store: ResultsStore) -> dict[str, list[tuple]]:
+    # A store's evaluations per run, as the tuples of their records (in the store's order).
+    by_run: dict[str, list[tuple]] = {}
+    for row in store.records():
+        record = EvalRecord(**{k: v for k, v in row.items() if k != "run_id"})
+        by_run.setdefault(row["run_id"], []).append(astuple(record))
+    return by_run
 
 
 def fake_run(config: RunConfig, out: Path | None) -> list[EvalRecord]:
@@ -78,7 +89,7 @@ def node_reporting_programs(
     import ray
 
     flags = os.environ.get("XLA_FLAGS", "")
-    devices = flags.rsplit("--xla_force_host_platform_device_count=", 1)[-1].split()[0]
+    devices = flags.rsplit(f"{HOST_DEVICES_FLAG}=", 1)[-1].split()[0]
     time.sleep(float(os.environ.get("FAKE_RUN_SECONDS", "0")))  # tasks overlap: both nodes busy
     node = ray.get_runtime_context().get_node_id()
     send(("say", f"fake engine on node {node} with {devices} XLA devices: {len(runs)} runs"))

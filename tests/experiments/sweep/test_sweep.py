@@ -14,7 +14,7 @@ from _sweep_driver import CONFIG as DRIVER_CONFIG
 
 from perlin_rl.experiments.config.parsing import validate
 from perlin_rl.experiments.config.sweep_config import SweepConfig
-from perlin_rl.experiments.store.results_store import EvalRecord, ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore
 from perlin_rl.experiments.sweep.planning import plan
 from perlin_rl.experiments.sweep.runner import run_sweep
 
@@ -28,11 +28,7 @@ def sweep_config(**changes) -> SweepConfig:
 
 def stored_records(out: Path) -> dict[str, list[tuple]]:
     with ResultsStore.in_dir(out) as store:
-        by_run: dict[str, list[tuple]] = {}
-        for row in store.records():
-            record = EvalRecord(**{k: v for k, v in row.items() if k != "run_id"})
-            by_run.setdefault(row["run_id"], []).append(astuple(record))
-    return by_run
+        return sweep_fakes.records_by_run(store)
 
 
 def expected(config: SweepConfig) -> dict[str, list[tuple]]:
