@@ -6,7 +6,8 @@ torch thread; its aggregate over the machine's cores is at best cores x its CPU-
 per_env``: 4 envs x 2048 steps per rollout; compile time apart; one evaluation at the start and
 one at the end, 1 + 1 episodes per seed), and the env alone: the same batched simulator (80
 envs: 20 seeds x 4) stepped with random actions, no policy and no learning, the physics limit.
-Run: ``.venv/bin/python bench/jax_real_physics.py [--tasks dmc/cheetah-run,...] [--rollouts 2]``.
+Run: ``.venv/bin/python bench/jax_real_physics.py [--tasks dmc/cheetah-run,...] [--rollouts 2]
+[--xla-devices 1]``.
 """
 
 from __future__ import annotations
@@ -93,9 +94,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", default=",".join(TASKS), help="comma-separated env ids")
     parser.add_argument("--rollouts", type=int, default=2, help="PPO iterations per seed")
-    args = parser.parse_args()
     cores = os.cpu_count() or 1
-    os.environ["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={cores}"
+    parser.add_argument(
+        "--xla-devices", type=int, default=cores, help="XLA CPU devices (default: one per core)"
+    )
+    args = parser.parse_args()
+    os.environ["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={args.xla_devices}"
     from perlin_rl.jax.ppo.trainer import train_many
 
     th.set_num_threads(1)
@@ -114,8 +118,12 @@ def main() -> None:
             samples="per_env",
         )
         alone = env_rate(task)
-        rows.append((task, sb3, runs.steps_per_second(), runs.compile_seconds, alone))
-        print(f"({task}: run {runs.run_seconds:.0f} s, compile {runs.compile_seconds:.0f} s)")
+        rates = (runs.steps_per_second(), runs.steady_steps_per_second())
+        rows.append((task, sb3, *rates, runs.compile_seconds, runs.host_setup_seconds, alone))
+        print(
+            f"({task}: run {runs.run_seconds:.0f} s, of which {runs.host_setup_seconds:.0f} s "
+            f"building the host envs; compile {runs.compile_seconds:.0f} s)"
+        )
     print(f"Machine: {machine()}")
     print(f"Load average (1, 5, 15 min) before: {load_before}, after: {os.getloadavg()}")
     print(
@@ -123,20 +131,30 @@ def main() -> None:
         f"{SEEDS} seeds vmapped; SB3's ideal aggregate is {cores} runs x its CPU-time rate.\n"
     )
     print(
-        "| task | SB3 steps per CPU s | SB3 ideal aggregate | JAX 20 seeds, steps/s (wall) "
-        "| x SB3's ideal aggregate | compile s | env alone, steps/s |"
+        "The steady rate leaves out building the host envs (envpool's DMC pools, built afresh "
+        "in each call from its lanes' seeds): a fixed cost per call, a small part of a 1M-step "
+        "run. The ceiling is the env alone over SB3's ideal aggregate: the most any engine "
+        "with this simulator can reach.\n"
     )
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for task, sb3, jax_rate, compile_s, alone in rows:
+    print(
+        "| task | SB3 steps per CPU s | SB3 ideal aggregate | JAX 20 seeds, steps/s (wall) "
+        "| JAX steady, steps/s | x SB3's ideal (steady) | compile s | host env build s "
+        "| env alone, steps/s | ceiling, x SB3's ideal |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for task, sb3, wall, steady, compile_s, setup_s, alone in rows:
         ideal = cores * sb3
         cells = [
             task,
             f"{sb3:.0f}",
             f"{ideal:.0f}",
-            f"{jax_rate:.0f}",
-            f"{jax_rate / ideal:.1f}",
+            f"{wall:.0f}",
+            f"{steady:.0f}",
+            f"{wall / ideal:.1f} ({steady / ideal:.1f})",
             f"{compile_s:.0f}",
+            f"{setup_s:.1f}",
             f"{alone:.0f}",
+            f"{alone / ideal:.1f}",
         ]
         print("| " + " | ".join(cells) + " |")
 

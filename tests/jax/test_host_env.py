@@ -137,3 +137,21 @@ def test_the_committed_dmc_config_passes_the_engines_check() -> None:
 def test_unknown_dmc_task_is_refused() -> None:
     with pytest.raises(ValueError, match=r"no envpool version of dmc task 'cheetah-fly'; choose"):
         DmcPool("cheetah-fly", [0])
+
+
+def test_the_pools_build_time_is_counted_once_per_pool() -> None:
+    built: list[int] = []
+
+    def make_pool(seeds: list[int]) -> DmcPool:
+        built.append(len(seeds))
+        return DmcPool("cartpole-swingup", seeds)
+
+    size, low, high = dmc_spaces("cartpole-swingup")
+    env = HostEnv(make_pool, size, low, high, "dmc/cartpole-swingup")
+    env._host_reset(np.zeros((2, 2), np.uint32))
+    first = env.build_seconds
+    env._host_reset(np.zeros((2, 2), np.uint32))
+    assert built == [2] and first > 0 and env.build_seconds == first
+    env.fresh()
+    env._host_reset(np.zeros((3, 2), np.uint32))
+    assert built == [2, 3] and env.build_seconds > first

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import threading
 from collections.abc import Callable
+from time import perf_counter
 from typing import Any
 
 import jax
@@ -61,6 +62,7 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     :param action_low: the action box's lower bounds
     :param action_high: the action box's upper bounds
     :param name: the env's id
+    :ivar build_seconds: the seconds spent building pools so far (inside the program's calls)
     """
 
     def __init__(
@@ -80,6 +82,7 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
         self._pool: HostPool | None = None
         self._elapsed: np.ndarray | None = None
         self._lock = threading.Lock()
+        self.build_seconds = 0.0
 
     def twin(self) -> HostEnv:
         """Return an env of the same task with a pool of its own (another call site's)."""
@@ -107,7 +110,9 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
             if self._pool is None or self._pool.n != len(rows):
                 # Each env's seed is its own key's: a lane's envs whatever lanes run beside it.
                 seeds = [int((int(r[0]) * 2654435761 + int(r[-1])) % 2**31) for r in rows]
+                start = perf_counter()
                 self._pool = self.make_pool(seeds)
+                self.build_seconds += perf_counter() - start
             obs = self._pool.reset()
             self._elapsed = np.zeros(len(rows), np.int64)
         lead = np.shape(key_data)[:-1]

@@ -96,6 +96,8 @@ class ManyRuns:
     :param run_seconds: time to run the compiled program
     :param run_cpu_seconds: CPU time of this process (all its threads) while it ran
     :param timesteps: environment steps per lane actually trained (whole rollouts)
+    :param host_setup_seconds: the part of `run_seconds` the host simulators spent building
+        their envs (envpool's DMC pools, built afresh in each call from its lanes' seeds)
     :param settings: the NoisyPPO settings used
     """
 
@@ -106,6 +108,7 @@ class ManyRuns:
     run_seconds: float
     run_cpu_seconds: float
     timesteps: int
+    host_setup_seconds: float = 0.0
     settings: dict[str, Any] = field(default_factory=dict)
 
     def final_returns(self) -> np.ndarray:
@@ -115,6 +118,14 @@ class ManyRuns:
     def steps_per_second(self) -> float:
         """Return training environment steps per second over all lanes (compile excluded)."""
         return self.timesteps * len(self.noises) * len(self.seeds) / self.run_seconds
+
+    def steady_steps_per_second(self) -> float:
+        """Return training steps per second over all lanes, the host envs' building excluded.
+
+        The rate of a long run, where building the envs once per call is a small part.
+        """
+        steps = self.timesteps * len(self.noises) * len(self.seeds)
+        return steps / (self.run_seconds - self.host_setup_seconds)
 
 
 def build_algorithm(
@@ -304,12 +315,13 @@ def train_many(
     compiled_at, cpu = time.perf_counter(), time.process_time()
     if on_compiled is not None:
         on_compiled(compiled_at - start)
+    host_envs = [env for env in (algo.env, algo.eval_env) if isinstance(env, HostEnv)]
+    built_before = sum(env.build_seconds for env in host_envs)
     parts = []
     for c in range(calls):
         part = slice(c * width, (c + 1) * width)
-        for env in (algo.env, algo.eval_env):
-            if isinstance(env, HostEnv):
-                env.fresh()  # each call's envs seeded from its own lanes' keys
+        for env in host_envs:
+            env.fresh()  # each call's envs seeded from its own lanes' keys
         out = jax.block_until_ready(compiled(padded(keys[part]), padded(index[part])))
         done = lanes[part]
         parts.append(Evaluation(*(np.asarray(x)[: len(done)] for x in out)))
@@ -329,5 +341,6 @@ def train_many(
         finished - compiled_at,
         cpu,
         n_evals * settings["eval_freq"],
+        sum(env.build_seconds for env in host_envs) - built_before,
         settings,
     )
