@@ -46,6 +46,11 @@ SWIMMER = AgentSpec("Swimmer", 4, False, None, None, None, "acceleration")
 AGENT_SPECS = {a.name: a for a in (POINT, ANT, SWIMMER)}
 """Every agent by name."""
 
+HOST_AGENTS = tuple(a.name for a in AGENT_SPECS.values() if a.n_qpos is not None)
+"""The agents whose mazes step on the host for the JAX engine (`batch.MazeEnvBatch`): Point and
+Ant. The Swimmer's reset noises its whole state, blocks included, which the JAX reset does not
+draw."""
+
 POINT_VELOCITY_LIMIT = 10.0
 """Upstream clips every qvel entry to this before each Point step."""
 

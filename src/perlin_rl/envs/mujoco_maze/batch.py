@@ -1,7 +1,8 @@
-"""MujocoMaze's Point step for a batch of envs on the host: MuJoCo's C step, contacts included.
+"""The mazes' steps for a batch of envs on the host: MuJoCo's C step, contacts included.
 
-Framework-free (numpy and mujoco): the JAX mazes call it from their compiled programs
-(`perlin_rl.jax.envs.point_maze`), each env's state held as arrays by the caller.
+Framework-free (numpy and mujoco): the JAX mazes call them from their compiled programs
+(`perlin_rl.jax.envs.point_maze`, `perlin_rl.jax.envs.maze_host`), each env's state held as
+arrays by the caller.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from collections.abc import Iterator
 import mujoco
 import numpy as np
 
-from perlin_rl.envs.mujoco_maze.agents import POINT
+from perlin_rl.envs.mujoco_maze.agents import HOST_AGENTS, POINT
 from perlin_rl.envs.mujoco_maze.builder import build_maze
 from perlin_rl.envs.mujoco_maze.collision import WallCollider, wall_segments
 from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE, corner_task
@@ -35,9 +36,9 @@ class MjStates:
     sets exactly that state, so from the same arrays and the same calls an MjData here gives
     the numbers of the env's own, bit for bit.
 
-    The model must have no actuator state, plugin or mocap body, and its controls, applied
-    forces and equality flags stay at their defaults (a kinematic agent such as MujocoMaze's
-    Point, whose action sets qpos directly): nothing else is set.
+    The model must have no actuator state, plugin or mocap body, and its applied forces and
+    equality flags stay at their defaults: nothing else is set. Controls are the caller's to
+    set before each step (the Ant's env step sets them; the Point's action sets qpos).
 
     :param model: the compiled model (copied: the host keeps its own)
     """
@@ -169,15 +170,16 @@ class PointBatch:
 
 
 class MazeEnvBatch:
-    """Any MujocoMaze Point env's own `step`, for a batch of envs on the host.
+    """Any MujocoMaze Point or Ant env's own `step`, for a batch of envs on the host.
 
     One gymnasium env of the id is kept; for each env of the batch its state (qpos, qvel, warm
     start) is loaded into an MjData of the pool, which the env is pointed at, and the env's
-    own `step` runs: kinematics, physics with contacts (blocks, balls), the manual collision,
-    the task's reward and termination. So the numbers are the env's, bit for bit, for every
-    task; the price is the env's Python per env and step.
+    own `step` runs: the Point's kinematics or the Ant's torques (set by the step itself),
+    physics with contacts (blocks, balls), the manual collision, the task's reward and
+    termination. So the numbers are the env's, bit for bit, for every task; the price is the
+    env's Python per env and step. The Swimmer is refused (see `HOST_AGENTS`).
 
-    :param env_id: a ``MujocoMaze/Point...`` id
+    :param env_id: a ``MujocoMaze/Point...`` or ``MujocoMaze/Ant...`` id
     :param env_kwargs: its keyword arguments (e.g. ``contacts``)
     """
 
@@ -187,8 +189,11 @@ class MazeEnvBatch:
         import perlin_rl.envs  # noqa: F401  (registers the ids)
 
         self.env = gym.make(env_id, **env_kwargs).unwrapped
-        if self.env.agent.name != "Point":
-            raise ValueError(f"{env_id!r} is no Point maze; choose one of: MujocoMaze/Point* ids")
+        if self.env.agent.name not in HOST_AGENTS:
+            raise ValueError(
+                f"{env_id!r} is a {self.env.agent.name} maze; choose one of: "
+                "MujocoMaze/Point* and MujocoMaze/Ant* ids"
+            )
         self.physics = MjStates(self.env.model)
         self.obs_dim = int(self.env.observation_space.shape[0])
 

@@ -1,4 +1,4 @@
-"""The MujocoMaze port's Point tasks in JAX: the gymnasium env's own step on the host.
+"""The MujocoMaze port's Point and Ant tasks in JAX: the gymnasium env's own step on the host.
 
 Each env's MuJoCo state (qpos, qvel, warm start) is held as arrays; one callback steps every
 env of every lane through `perlin_rl.envs.mujoco_maze.batch.MazeEnvBatch`, which runs the
@@ -28,8 +28,8 @@ from perlin_rl.jax.envs.host_physics import host_call
 class MazeHostState(environment.EnvState):
     """The env's MuJoCo state.
 
-    :ivar qpos: the whole qpos (the Point's three entries, then blocks' and balls')
-    :ivar qvel: the whole qvel
+    :ivar qpos: the whole qpos (the agent's entries, then blocks' and balls')
+    :ivar qvel: the whole qvel (the same)
     :ivar warm: MuJoCo's warm start `qacc_warmstart`
     :ivar settle: just reset: the host forwards the state first, as the env's `reset` does
     :ivar time: steps taken in the episode
@@ -53,7 +53,7 @@ class MazeHostParams(environment.EnvParams):
 
 
 class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
-    """A ``MujocoMaze/Point...`` id with the gymnasium env's step on the host (see the module).
+    """A ``MujocoMaze/Point...`` or ``Ant...`` id: the gymnasium env's step on the host.
 
     :param env_id: the gymnasium id
     :param contacts: MuJoCo's contacts, as the gymnasium env's option
@@ -67,10 +67,10 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
         probe = MazeEnvBatch(env_id, contacts=contacts)
         env = probe.env
         self.obs_dim = probe.obs_dim
-        self.n_agent = int(env.agent.n_qpos)
+        self.n_qpos, self.n_qvel = int(env.agent.n_qpos), int(env.agent.n_qvel)
         self.init_qpos, self.init_qvel = (np.asarray(x, np.float64) for x in probe.reset_state())
         env.set_state(self.init_qpos, self.init_qvel)
-        # At a reset only the Point moves: the observed blocks' and balls' positions are these.
+        # At a reset only the agent moves: the observed blocks' and balls' positions are these.
         self.extra = np.concatenate([env.data.xpos[b] for b in env._bodies] or [np.zeros(0)])
         low, high = env.action_space.low, env.action_space.high
         self.low, self.high = np.asarray(low, np.float64), np.asarray(high, np.float64)
@@ -90,7 +90,7 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
 
         :param key: unused (the step is deterministic)
         :param state: the current state
-        :param action: the Point's action; clipped to the box by the env
+        :param action: the agent's action; clipped to the box by the env
         :param params: the env's parameters
         """
         dtype = state.qpos.dtype
@@ -123,20 +123,19 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
         return obs, state, reward, terminated, {"is_success": success}
 
     def reset_env(self, key: jax.Array, params: MazeHostParams) -> tuple[jax.Array, MazeHostState]:
-        """MujocoMaze's reset: the Point's qpos + U(-0.1, 0.1), qvel 0.1 N(0, 1), the rest at rest.
+        """MujocoMaze's reset: the agent's qpos + U(-0.1, 0.1), qvel 0.1 N(0, 1), the rest at rest.
 
         :param key: the PRNG key of this reset
         :param params: the env's parameters
         """
         k_pos, k_vel = jax.random.split(key)
-        n = self.n_agent
+        n_q, n_v = self.n_qpos, self.n_qvel
         init_qpos = jnp.asarray(self.init_qpos, dtype=float)
-        qpos = init_qpos.at[:n].add(
-            jax.random.uniform(k_pos, (n,), minval=-RESET_NOISE, maxval=RESET_NOISE)
+        qpos = init_qpos.at[:n_q].add(
+            jax.random.uniform(k_pos, (n_q,), minval=-RESET_NOISE, maxval=RESET_NOISE)
         )
-        qvel = (
-            jnp.zeros(self.init_qvel.shape).at[:n].set(jax.random.normal(k_vel, (n,)) * RESET_NOISE)
-        )
+        noise = jax.random.normal(k_vel, (n_v,)) * RESET_NOISE
+        qvel = jnp.zeros(self.init_qvel.shape).at[:n_v].set(noise)
         state = MazeHostState(
             qpos=qpos, qvel=qvel, warm=jnp.zeros_like(qvel), settle=jnp.asarray(True), time=0
         )
@@ -145,14 +144,15 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
     def get_obs(self, state: MazeHostState, params: Any = None, key: Any = None) -> jax.Array:
         """Return the env's observation at a reset (after a step the host returns the env's own).
 
-        `[x, y, heading, the observed blocks' and balls' positions, the Point's qvel, 0.001 t]`.
+        `[the agent's first three qpos, the observed blocks' and balls' positions, its other
+        qpos, its qvel, 0.001 t]` (the Point's first three are x, y and heading).
         """
-        n = self.n_agent
         return jnp.concatenate(
             [
-                state.qpos[:n],
+                state.qpos[:3],
                 jnp.asarray(self.extra, dtype=state.qpos.dtype),
-                state.qvel[:n],
+                state.qpos[3 : self.n_qpos],
+                state.qvel[: self.n_qvel],
                 jnp.reshape(state.time * 0.001, (1,)).astype(state.qpos.dtype),
             ]
         )
@@ -164,11 +164,11 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
 
     @property
     def num_actions(self) -> int:
-        """Two: forward and turn."""
+        """The action's size (the Point: forward and turn; the Ant: eight torques)."""
         return int(self.low.shape[0])
 
     def action_space(self, params: MazeHostParams | None = None) -> spaces.Box:
-        """Return the Point's actuator box."""
+        """Return the agent's action box."""
         return spaces.Box(jnp.asarray(self.low), jnp.asarray(self.high), self.low.shape, float)
 
     def observation_space(self, params: MazeHostParams | None = None) -> spaces.Box:

@@ -14,6 +14,7 @@ from typing import Any
 from gymnax.environments.environment import Environment, EnvParams
 
 from perlin_rl.envs.dmc_pool import DMC_OBSERVATION_KEYS
+from perlin_rl.envs.mujoco_maze.agents import HOST_AGENTS
 from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
 from perlin_rl.extras import extra_needed
 
@@ -62,7 +63,7 @@ _ENVS: dict[str, Callable[..., Environment]] = {
     **{
         gym_id: _mujoco_maze(gym_id)
         for gym_id, kwargs in MUJOCO_MAZE_IDS.items()
-        if kwargs["agent"] == "Point"
+        if kwargs["agent"] in HOST_AGENTS
     },
     **{f"dm_control/{task}-v0": _dmc(task) for task in DMC_OBSERVATION_KEYS},
 }
