@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from perlin_rl.envs import make_single_env
+from perlin_rl.envs.dmc_law import LawCheck, check_law, law_table
 from perlin_rl.envs.dmc_pool import DMC_EPISODE_STEPS, DMC_OBSERVATION_KEYS, DmcPool, dmc_spaces
 from perlin_rl.envs.suites import SUITE_SPECS
 from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
@@ -65,27 +66,26 @@ def test_episodes_truncate_at_1000_steps_with_the_final_observation_apart() -> N
 def test_open_loop_returns_follow_the_gymnasium_envs_law(task: str) -> None:
     # Two fixed open-loop policies, 16 episodes each in both simulators from their own random
     # resets: the mean returns agree within 4.5 standard errors of their difference.
-    n = 16
-    reference = make_single_env(f"dmc/{task}")
-    dims = reference.action_space.shape[0]
-    policies = {
-        "zero": lambda t: np.zeros(dims),
-        "sine": lambda t: np.full(dims, np.sin(t / 15.0)),
-    }
-    pool = DmcPool(task, list(range(100, 100 + n)))
-    for name, policy in policies.items():
-        ours = np.zeros(n)
-        pool.reset()
-        for t in range(DMC_EPISODE_STEPS):
-            _, reward, *_ = pool.step(np.tile(policy(t), (n, 1)))
-            ours += reward
-        theirs = np.zeros(n)
-        for e in range(n):
-            reference.reset(seed=500 + e)
-            for t in range(DMC_EPISODE_STEPS):
-                theirs[e] += reference.step(policy(t).astype(np.float32))[1]
-        se = np.sqrt(ours.var(ddof=1) / n + theirs.var(ddof=1) / n) + 1e-9
-        assert abs(ours.mean() - theirs.mean()) < 4.5 * se + 1e-6 * abs(theirs.mean()), name
+    for policy in ("zero", "sine"):
+        check = check_law(task, policy, episodes=16, seed=100)
+        assert check.envpool.shape == check.dm_control.shape == (16,)
+        assert check.z() < 4.5, policy
+
+
+def test_the_law_check_flags_different_returns() -> None:
+    same = LawCheck(
+        "cartpole-swingup", "zero", np.array([1.0, 2.0, 3.0]), np.array([1.5, 2.5, 2.0])
+    )
+    apart = LawCheck(
+        "cartpole-swingup", "zero", np.array([10.0, 10.1, 9.9]), np.array([1.0, 1.1, 0.9])
+    )
+    exact = LawCheck("cartpole-swingup", "zero", np.full(3, 5.0), np.full(3, 5.0))
+    assert same.z() < 1 and apart.z() > 50 and exact.z() == 0
+    assert LawCheck("cartpole-swingup", "zero", np.full(3, 5.0), np.full(3, 6.0)).z() == np.inf
+    table = law_table([same, apart])
+    assert "z < 2.24" in table[0] and "agrees" in table[2] and "**differs**" in table[3]
+    with pytest.raises(ValueError, match="unknown policy 'noisy'; choose one of: zero, sine"):
+        check_law("cartpole-swingup", "noisy", 4)
 
 
 def test_a_vmapped_batch_steps_as_its_lanes_alone() -> None:
