@@ -6,6 +6,7 @@ torch thread; its aggregate over the machine's cores is at best cores x its CPU-
 per_env``: 4 envs x 2048 steps per rollout; compile time apart; one evaluation at the start and
 one at the end, 1 + 1 episodes per seed), and the env alone: the same batched simulator (80
 envs: 20 seeds x 4) stepped with random actions, no policy and no learning, the physics limit.
+Tasks: the issue's four by default, or any with a jax version (e.g. ``mujocomaze/AntUMaze-v0``).
 Run: ``.venv/bin/python bench/jax_real_physics.py [--tasks dmc/cheetah-run,...] [--rollouts 2]
 [--xla-devices 1]``.
 """
@@ -63,14 +64,35 @@ def env_rate(task: str, steps: int = 300) -> float:
         return n * steps / (time.perf_counter() - start)
     from perlin_rl.envs.host_workers import HostWorkers
 
-    batch = HostWorkers("perlin_rl.envs.mujoco_maze.batch:PointBatch", os.cpu_count() or 1)
-    qpos = rng.uniform(-0.1, 0.1, (n, 3))
-    qvel, warm, settle = rng.normal(0, 0.1, (n, 3)), np.zeros((n, 3)), np.ones(n, bool)
-    batch(qpos, qvel, warm, settle, np.zeros((n, 2)))
-    start = time.perf_counter()
-    for _ in range(steps):
-        action = np.column_stack([rng.uniform(-1, 1, n), rng.uniform(-0.25, 0.25, n)])
-        qpos, qvel, warm = batch(qpos, qvel, warm, np.zeros(n, bool), action)
+    workers = os.cpu_count() or 1
+    if task.startswith("mazes/"):  # the v1 mazes: the Point's step over all envs at once
+        batch = HostWorkers("perlin_rl.envs.mujoco_maze.batch:PointBatch", workers)
+        qpos = rng.uniform(-0.1, 0.1, (n, 3))
+        qvel, warm, settle = rng.normal(0, 0.1, (n, 3)), np.zeros((n, 3)), np.ones(n, bool)
+        batch(qpos, qvel, warm, settle, np.zeros((n, 2)))
+        low, high = np.array([-1.0, -0.25]), np.array([1.0, 0.25])
+        start = time.perf_counter()
+        for _ in range(steps):
+            action = rng.uniform(low, high, (n, 2))
+            qpos, qvel, warm = batch(qpos, qvel, warm, np.zeros(n, bool), action)
+    else:  # the MujocoMaze port's ids: the gymnasium env's own step per env
+        from perlin_rl.envs.mujoco_maze.batch import MazeEnvBatch
+        from perlin_rl.jax.envs.registry import jax_gym_id
+
+        gym_id = jax_gym_id(task)
+        probe = MazeEnvBatch(gym_id)
+        batch = HostWorkers("perlin_rl.envs.mujoco_maze.batch:MazeEnvBatch", workers, env_id=gym_id)
+        qpos, qvel = (np.tile(x, (n, 1)) for x in probe.reset_state())
+        low, high = probe.env.action_space.low, probe.env.action_space.high
+        zero = np.zeros((n, len(low)))
+        qpos, qvel, warm, *_ = batch(
+            qpos, qvel, np.zeros_like(qvel), np.ones(n, bool), np.zeros(n), zero
+        )
+        start = time.perf_counter()
+        for t in range(steps):
+            action = rng.uniform(low, high, (n, len(low)))
+            settle, elapsed = np.zeros(n, bool), np.full(n, t + 1.0)
+            qpos, qvel, warm, *_ = batch(qpos, qvel, warm, settle, elapsed, action)
     rate = n * steps / (time.perf_counter() - start)
     batch.close()
     return rate
