@@ -54,10 +54,12 @@ def test_switch_gives_each_lane_its_own_noise() -> None:
         return jnp.stack([first, second])
 
     out = np.asarray(jax.jit(jax.vmap(lane))(jnp.arange(2)))
-    key = jax.random.split(jax.random.key(5), 2)
+    # Each lane draws its branch's noise from the lane's key itself, as the noise alone would
+    # (whatever other branches the switch holds).
     for i, noise in enumerate(branches):
-        expected, _ = jax.jit(lambda k, n=noise: n.sample(n.init(k, 3)))(key[i])
+        expected, _ = jax.jit(lambda k, n=noise: n.sample(n.init(k, 3)))(jax.random.key(5))
         np.testing.assert_array_equal(out[i, 0], np.asarray(expected))
+    assert not np.array_equal(out[0], out[1])
 
 
 def _colored_lane(noise: object, every: jax.Array, steps: int) -> jax.Array:

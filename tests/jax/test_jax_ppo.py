@@ -263,6 +263,24 @@ def test_a_k_speed_schedule_trains_beside_constant_lanes_that_keep_their_numbers
     assert np.isfinite(np.asarray(runs["schedule"].evaluations.return_mean)).all()
 
 
+@pytest.mark.slow
+def test_a_lanes_noise_does_not_depend_on_the_other_noises_of_its_config() -> None:
+    # HalfBeta with seed 0 alone, and second of two noises: the same noise, so the same
+    # training noise and evaluations (before the fix, each branch's key was a split over the
+    # noise list, and the two runs' noisy evaluations differed by 2 % at step 0). After the
+    # update the two programs' float sums may associate otherwise: 1e-7 relative seen, 6e-8
+    # absolute on a std of 4e-4 (a difference of near-equal returns).
+    short = {"timesteps": 2048, "eval_every": 2048, "eval_episodes": 2, "n_envs": 2}
+    alone = train_many(ENV, ["halfbeta"], [0], **short).evaluations
+    beside = train_many(ENV, ["perlin", "halfbeta"], [0], **short).evaluations
+    for field, mine, theirs in zip(alone._fields, alone, beside, strict=True):
+        mine, theirs = np.asarray(mine)[0, 0], np.asarray(theirs)[1, 0]
+        assert np.array_equal(mine[0], theirs[0]), field  # before any update
+        np.testing.assert_allclose(mine, theirs, rtol=1e-4, atol=1e-6, err_msg=field)
+    assert np.array_equal(np.asarray(alone.train_jerk_sum)[0], np.asarray(beside.train_jerk_sum)[1])
+    assert not np.array_equal(np.asarray(beside.msj)[0], np.asarray(beside.msj)[1])
+
+
 # Three noises on three seeds, in one call of 9 lanes or in calls of 3 (one seed each; padded
 # to 4 on 2 devices): the published Perlin and pink noises (of the softplus std they were
 # published with) and pink's default, which redraws its spare sequences across the lanes.

@@ -94,12 +94,15 @@ class NoiseSwitch:
     def init(self, key: jax.Array, n_envs: int, index: jax.Array) -> SwitchState:
         """Return the state of every branch, using branch `index`.
 
+        Every branch starts from `key` itself: a lane's noise is a function of its key and its
+        own branch alone, not of the other branches (their number or order), so a (noise,
+        seed) lane draws the same noise in any sweep, whatever noises run beside it.
+
         :param key: a PRNG key
         :param n_envs: the number of envs
         :param index: int32 scalar, the branch used
         """
-        keys = jax.random.split(key, len(self.noises))
-        states = tuple(n.init(k, n_envs) for n, k in zip(self.noises, keys, strict=True))
+        states = tuple(n.init(key, n_envs) for n in self.noises)
         return SwitchState(jnp.asarray(index, jnp.int32), states)
 
     def sample(self, state: SwitchState) -> tuple[jax.Array, SwitchState]:
