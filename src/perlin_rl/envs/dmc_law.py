@@ -19,7 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perlin_rl.envs.dmc_pool import DMC_EPISODE_STEPS, DMC_OBSERVATION_KEYS, DmcPool, dmc_spaces
+from perlin_rl.envs.dmc_pool import (
+    DMC_EPISODE_STEPS,
+    DMC_OBSERVATION_KEYS,
+    DmcPool,
+    check_dmc_task,
+    dmc_spaces,
+)
 
 POLICIES = ("zero", "sine", "random")
 """The fixed policies: zero actions, ``sin(t / 15)`` in every dimension, uniform in the box."""
@@ -141,11 +147,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args(argv)
     tasks = args.tasks.split(",")
-    unknown = [task for task in tasks if task not in DMC_OBSERVATION_KEYS]
-    if unknown:
-        parser.error(
-            f"unknown task {unknown[0]!r}; choose one of: {', '.join(DMC_OBSERVATION_KEYS)}"
-        )
+    for task in tasks:
+        try:
+            check_dmc_task(task)
+        except ValueError as error:
+            parser.error(str(error))
     if args.episodes < 2 or args.workers < 1:
         parser.error(
             f"--episodes must be >= 2 and --workers >= 1, got {args.episodes}, {args.workers}"

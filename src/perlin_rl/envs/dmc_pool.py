@@ -53,7 +53,7 @@ def dmc_spaces(task: str) -> tuple[int, np.ndarray, np.ndarray]:
 
     :param task: a task of the `dmc` suite
     """
-    _check_task(task)
+    check_dmc_task(task)
     with extra_needed("the jax engine's DMC tasks", "envpool"):
         import envpool
 
@@ -64,7 +64,11 @@ def dmc_spaces(task: str) -> tuple[int, np.ndarray, np.ndarray]:
     return size, np.asarray(box.low, np.float64), np.asarray(box.high, np.float64)
 
 
-def _check_task(task: str) -> None:
+def check_dmc_task(task: str) -> None:
+    """Refuse a task the `dmc` suite does not hold, naming it and the tasks it does.
+
+    :raises ValueError: an unknown task
+    """
     if task not in DMC_OBSERVATION_KEYS:
         raise ValueError(
             f"no envpool version of dmc task {task!r}; choose one of: "
@@ -83,7 +87,7 @@ class DmcPool:
     """
 
     def __init__(self, task: str, seeds: list[int], threads: int = 0) -> None:
-        _check_task(task)
+        check_dmc_task(task)
         with extra_needed("the jax engine's DMC tasks", "envpool"):
             import envpool
 
