@@ -115,17 +115,19 @@ class ManyRuns:
         """Return the last deterministic evaluation return of each lane, (n_noises, n_seeds)."""
         return np.asarray(self.evaluations.return_mean)[..., -1]
 
+    def _steps(self) -> int:
+        return self.timesteps * len(self.noises) * len(self.seeds)
+
     def steps_per_second(self) -> float:
         """Return training environment steps per second over all lanes (compile excluded)."""
-        return self.timesteps * len(self.noises) * len(self.seeds) / self.run_seconds
+        return self._steps() / self.run_seconds
 
     def steady_steps_per_second(self) -> float:
         """Return training steps per second over all lanes, the host envs' building excluded.
 
         The rate of a long run, where building the envs once per call is a small part.
         """
-        steps = self.timesteps * len(self.noises) * len(self.seeds)
-        return steps / (self.run_seconds - self.host_setup_seconds)
+        return self._steps() / (self.run_seconds - self.host_setup_seconds)
 
 
 def build_algorithm(
