@@ -246,8 +246,11 @@ def _run_report(args: argparse.Namespace) -> int:
 
         print(write_report(args.dirs[0], reps=args.reps))
         return 0
-    if args.against and args.figure != "7":
-        raise ValueError(f"--against is for --figure 7 only, got --figure {args.figure}")
+    if args.against and args.figure == "9":
+        raise ValueError(
+            "--against is for --figure 7 and 8 only, got --figure 9 (figure 9 pools every "
+            "engine: name all the stores among the DIRs)"
+        )
     if args.figure == "7":
         from perlin_rl.experiments.report.paired import write_figure7
 
@@ -255,7 +258,7 @@ def _run_report(args: argparse.Namespace) -> int:
     elif args.figure == "8":
         from perlin_rl.experiments.report.suites import write_figure8
 
-        print(write_figure8(args.dirs, args.to, reps=args.reps))
+        print(write_figure8(args.dirs, args.to, reps=args.reps, against=args.against))
     else:
         from perlin_rl.experiments.report.suites import write_figure9
 
@@ -272,8 +275,8 @@ def _add_report(subparsers: argparse._SubParsersAction) -> None:
         "returns, from DIR/results.sqlite alone. With --figure, the analysis of a figure "
         "from one or more stores: 7 (the mazes: per arm success, exact McNemar tests by seed "
         "with Holm's correction, Fisher's tests --against another engine), 8 (per task IQM "
-        "and sign tests by seed) or 9 (returns normalised to the best noise per suite and "
-        "over suites), written to TO/figureN.md.",
+        "and sign tests by seed, rank-sum tests --against another engine) or 9 (returns "
+        "normalised to the best noise per suite and over suites), written to TO/figureN.md.",
     )
     parser.add_argument("dirs", nargs="+", metavar="DIR", help="output dir of a sweep or train run")
     parser.add_argument(
@@ -287,7 +290,7 @@ def _add_report(subparsers: argparse._SubParsersAction) -> None:
         nargs="+",
         default=[],
         metavar="DIR",
-        help="with --figure 7: another engine's stores of the same mazes (Fisher's tests)",
+        help="with --figure 7 or 8: another engine's stores of the same tasks (unpaired tests)",
     )
     parser.add_argument(
         "--to", metavar="DIR", help="with --figure: the dir to write into (default: the first DIR)"

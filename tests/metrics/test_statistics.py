@@ -14,6 +14,7 @@ from perlin_rl.metrics.statistics import (
     mcnemar_exact,
     mean_se,
     normalize_to_best,
+    rank_sum_test,
     sign_test,
     solve_rate_ci,
 )
@@ -169,3 +170,18 @@ def test_fisher_exact_is_scipys_two_sided_test():
         assert fisher_exact(*counts) == pytest.approx(expected)
     with pytest.raises(ValueError, match="got 5 of 4"):
         fisher_exact(5, 4, 0, 3)
+
+
+def test_rank_sum_test_is_scipys_two_sided_mann_whitney():
+    rng = np.random.default_rng(3)
+    first, second = rng.normal(0, 1, 5), rng.normal(3, 1, 7)
+    # Exact with no ties and a sample below 8: every one of first below every one of second.
+    assert rank_sum_test(np.arange(5.0), np.arange(5.0, 12.0)) == pytest.approx(2 / 792)
+    expected = stats.mannwhitneyu(first, second, alternative="two-sided").pvalue
+    assert rank_sum_test(first, second) == pytest.approx(expected)
+    assert rank_sum_test(second, first) == pytest.approx(expected)
+    assert rank_sum_test(np.ones(4), np.ones(6)) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="without NaN"):
+        rank_sum_test(np.array([1.0, np.nan]), np.ones(3))
+    with pytest.raises(ValueError, match=r"shapes \(0,\) and \(3,\)"):
+        rank_sum_test(np.array([]), np.ones(3))

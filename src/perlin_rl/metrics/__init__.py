@@ -22,6 +22,7 @@ _STATISTICS = (
     "mcnemar_exact",
     "mean_se",
     "normalize_to_best",
+    "rank_sum_test",
     "sign_test",
     "solve_rate_ci",
 )

@@ -1,9 +1,9 @@
 """Aggregate statistics of RL results as the paper reports them, built on rliable.
 
 IQM with stratified-bootstrap confidence intervals, scores normalised to the best noise, mean
-with standard error, and the exact tests that compare noises (the sign test and McNemar's on
-runs paired by seed, Fisher's on unpaired ones, Holm's correction); pure functions of numpy
-arrays of shape (runs, ...).
+with standard error, and the tests that compare noises (the exact sign test and McNemar's on
+runs paired by seed, Fisher's exact test and the rank-sum test on unpaired ones, Holm's
+correction); pure functions of numpy arrays of shape (runs, ...).
 """
 
 from __future__ import annotations
@@ -247,6 +247,29 @@ def fisher_exact(successes: int, runs: int, other_successes: int, other_runs: in
             raise ValueError(f"need 0 <= successes <= runs and runs > 0, got {solved} of {total}")
     table = [[successes, runs - successes], [other_successes, other_runs - other_successes]]
     return float(scipy_fisher_exact(table).pvalue)
+
+
+def rank_sum_test(first: np.ndarray, second: np.ndarray) -> float:
+    """Test two unpaired samples of scores with the two-sided Wilcoxon-Mann-Whitney test.
+
+    The null hypothesis: a score of either sample is as likely to be the larger. scipy's
+    `mannwhitneyu` with its default method: exact where a sample has fewer than 8 scores and
+    there are no ties, else the normal approximation with the tie and continuity corrections.
+
+    :param first: shape (runs,), e.g. one engine's final returns of an arm
+    :param second: shape (other runs,), the other engine's of the same arm
+    :return: the two-sided p-value
+    """
+    from scipy.stats import mannwhitneyu
+
+    first, second = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    for values in (first, second):
+        if values.ndim != 1 or values.size == 0 or np.isnan(values).any():
+            raise ValueError(
+                f"need two non-empty arrays of scores of shape (runs,) without NaN, got "
+                f"shapes {first.shape} and {second.shape}"
+            )
+    return float(mannwhitneyu(first, second, alternative="two-sided").pvalue)
 
 
 def _as_runs_by_tasks(scores: np.ndarray) -> np.ndarray:

@@ -172,7 +172,7 @@ def test_cli_writes_figure7_and_refuses_what_it_cannot_pair(stores, tmp_path, ca
     assert main(["report", str(stores / "jax"), str(stores / "sb3")]) == 2
     assert "choose one of: --figure 7, 8, 9" in capsys.readouterr().err
     assert main(["report", str(stores / "jax"), "--figure", "9", "--against", "x"]) == 2
-    assert "--against is for --figure 7 only" in capsys.readouterr().err
+    assert "--against is for --figure 7 and 8 only, got --figure 9" in capsys.readouterr().err
 
 
 def test_stores_that_cannot_be_read_as_one_set_are_refused(stores, tmp_path):

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from perlin_rl.cli import main
 from perlin_rl.experiments.report.stores import load_stores
@@ -12,6 +13,7 @@ from perlin_rl.experiments.report.suites import (
     FIGURE9_NAME,
     FIGURE9_PNG,
     OVER_SUITES,
+    engine_return_tests,
     ordered_scores,
     pair_tests,
     suite_aggregate,
@@ -38,25 +40,40 @@ def final(env: str, noise: str, seed: int) -> float:
     return 10.2 if (env, noise, seed) == ("dmc/a", "pink", 2) else value
 
 
-def fill(store: ResultsStore, suites: tuple[str, ...]) -> None:
+def fill(
+    store: ResultsStore,
+    suites: tuple[str, ...],
+    arms: dict[str, tuple[str, dict]] | None = None,
+    shift: float = 0.0,
+) -> None:
+    """Add and complete the runs of RETURNS' tasks of `suites`, every seed of SEEDS.
+
+    `arms` renames noises (name -> the RETURNS noise whose returns it gets, its noise_kwargs),
+    `shift` is added to every final return.
+    """
+    arms = arms or {noise: (noise, {}) for noise in ("perlin", "white", "pink")}
     rows = [
         {
-            "run_id": f"{env}:{noise}:{seed}",
+            "run_id": f"{env}:{name}:{seed}",
             "env": env,
             "suite": suite,
-            "noise": noise,
+            "noise": name,
             "seed": seed,
-            "config_json": json.dumps({"config": {"noise": {"kind": noise}}, "noise_kwargs": {}}),
+            "config_json": json.dumps(
+                {"config": {"noise": {"kind": kind}}, "noise_kwargs": params}
+            ),
             "config_hash": "h",
         }
         for (suite, env), noises in RETURNS.items()
         if suite in suites
-        for noise in noises
+        for name, (kind, params) in arms.items()
+        if kind in noises
         for seed in SEEDS
     ]
     store.add_runs(rows)
     for row in rows:
-        value = final(row["env"], row["noise"], row["seed"])
+        kind = arms[row["noise"]][0]
+        value = final(row["env"], kind, row["seed"]) + shift
         records = [
             EvalRecord(0, "eval", 0.0, 0.0, 0.0, None, 0.1, 5),
             EvalRecord(100, "eval", value, 0.0, value, None, 0.1, 5),
@@ -73,6 +90,11 @@ def stores(tmp_path_factory):
         with ResultsStore.in_dir(root / name) as store:
             store.set_meta({"engine": "jax"})
             fill(store, suites)
+    # Another engine's runs of dmc: perlin under another name, 3 above; white with other
+    # parameters, so unmatched; pink as it is.
+    arms = {"perlin-sb3": ("perlin", {}), "white": ("white", {"scale": 2}), "pink": ("pink", {})}
+    with ResultsStore.in_dir(root / "sb3") as store:
+        fill(store, ("dmc",), arms, shift=3.0)
     return [root / "dmc", root / "rest"]
 
 
@@ -148,3 +170,37 @@ def test_write_figures_8_and_9_and_the_cli(stores, tmp_path, capsys):
     argv = ["report", *map(str, stores), "--figure", "8", "--reps", "20", "--to", str(out)]
     assert main(argv) == 0
     assert (out / FIGURE8_NAME).exists()
+
+
+def test_engines_are_compared_by_rank_sums_of_the_same_arms(stores):
+    ours, theirs = load_stores(stores), load_stores([stores[0].parent / "sb3"])
+    tests = engine_return_tests(ours, theirs, reps=50)
+    assert tests[["env", "noise", "other_noise"]].values.tolist() == [
+        ["dmc/a", "perlin", "perlin-sb3"],
+        ["dmc/a", "pink", "pink"],
+        ["dmc/b", "perlin", "perlin-sb3"],
+    ]
+    row = tests.iloc[0]
+    # Every sb3 return is 3 above the same seed's: the samples 10.0-10.4 and 13.0-13.4 are apart.
+    assert row["p"] == pytest.approx(2 / 252)
+    assert row["estimate"].value == pytest.approx(10.2)
+    assert row["other_estimate"].value == pytest.approx(13.2)
+    assert not row["overlap"]
+    pink = [final("dmc/a", "pink", s) for s in SEEDS]
+    expected = stats.mannwhitneyu(pink, np.add(pink, 3.0), alternative="two-sided").pvalue
+    assert tests.iloc[1]["p"] == pytest.approx(expected)
+    # Holm over the table's 3 tests, all at 2 / 252: 3 times that.
+    assert tests["holm"].to_numpy() == pytest.approx([6 / 252] * 3)
+
+
+def test_figure8_against_another_engine_and_its_refusals(stores, tmp_path, capsys):
+    sb3 = stores[0].parent / "sb3"
+    text = write_figure8(stores, to=tmp_path, reps=50, against=[sb3]).read_text()
+    assert "## Against sb3 (not paired)" in text and f"Against: `{sb3}`." in text
+    assert "Holm over the table's 3 tests" in text
+    assert "| dmc/a | perlin (perlin-sb3) | 5 | 100 | 10.2 [" in text
+    assert "| **no** | 0.0079 | **0.024** |" in text
+    argv = ["report", str(stores[0]), "--figure", "8", "--reps", "20", "--to", str(tmp_path)]
+    assert main([*argv, "--against", str(sb3)]) == 0
+    assert main([*argv, "--against", str(stores[1])]) == 2
+    assert "name them among the DIRs instead" in capsys.readouterr().err

@@ -16,7 +16,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from perlin_rl.experiments.report.stores import StoreSet, load_stores, markdown_table
+from perlin_rl.experiments.report.stores import (
+    StoreSet,
+    load_against,
+    load_stores,
+    markdown_table,
+)
 from perlin_rl.experiments.report.tables import Estimate
 from perlin_rl.experiments.store.results_store import utc_now
 from perlin_rl.metrics.statistics import fisher_exact, holm, iqm_ci, mcnemar_exact, solve_rate_ci
@@ -312,12 +317,7 @@ def write_figure7(
     if reps <= 0:
         raise ValueError(f"reps must be > 0, got {reps}")
     stores = load_stores(dirs)
-    other = load_stores(against) if against else None
-    if other is not None and set(other.engines) & set(stores.engines):
-        raise ValueError(
-            f"the --against stores hold runs of the {stores.engines[0]} engine, whose runs are "
-            "paired by seed with the others: name them among the DIRs instead"
-        )
+    other = load_against(against, stores)
     counts = "; ".join(
         f"`{d}`: " + ", ".join(f"{n} {status}" for status, n in c.items())
         for d, c in stores.counts.items()

@@ -108,6 +108,25 @@ def load_stores(dirs: Sequence[str | Path], one_engine: bool = True) -> StoreSet
     return StoreSet(tuple(map(str, dirs)), merged, pd.concat(records, ignore_index=True), counts)
 
 
+def load_against(against: Sequence[str | Path], stores: StoreSet) -> StoreSet | None:
+    """Read another engine's stores of the same tasks, to be compared unpaired with `stores`.
+
+    :param against: output dirs; none: nothing to compare with
+    :param stores: the runs they are compared with (`load_stores`)
+    :return: their runs, or None when `against` is empty
+    :raises ValueError: see `load_stores`; `against` holds runs of an engine of `stores`
+    """
+    if not against:
+        return None
+    other = load_stores(against)
+    if set(other.engines) & set(stores.engines):
+        raise ValueError(
+            f"the --against stores hold runs of the {stores.engines[0]} engine, whose runs are "
+            "paired by seed with the others: name them among the DIRs instead"
+        )
+    return other
+
+
 def _check(runs: pd.DataFrame, one_engine: bool) -> None:
     twice = runs[runs.duplicated(["env", "noise", "seed"], keep=False)]
     if not twice.empty:

@@ -2,7 +2,9 @@
 
 Figure 8: per task and noise the IQM of the final deterministic return with its stratified-
 bootstrap CI over seeds, and the exact sign test of every pair of noises on the seeds both
-completed, Holm-corrected over the pairs of a task. Figure 9: each task's IQM normalised to its
+completed, Holm-corrected over the pairs of a task; against another engine's stores, the
+rank-sum test of each arm's final returns in the two engines, Holm-corrected over the table.
+Figure 9: each task's IQM normalised to its
 best noise, mean and SE over a suite's tasks, then over the suites.
 """
 
@@ -16,12 +18,25 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from perlin_rl.experiments.report.stores import StoreSet, load_stores, markdown_table
+from perlin_rl.experiments.report.stores import (
+    StoreSet,
+    load_against,
+    load_stores,
+    markdown_table,
+)
 from perlin_rl.experiments.report.suites_plot import OVER_SUITES, plot_aggregate
 from perlin_rl.experiments.report.tables import Estimate, final_scores
 from perlin_rl.experiments.report.writer import EXCLUDED_FROM_AGGREGATE, FIGURES_DIR
 from perlin_rl.experiments.store.results_store import utc_now
-from perlin_rl.metrics.statistics import holm, iqm, iqm_ci, mean_se, normalize_to_best, sign_test
+from perlin_rl.metrics.statistics import (
+    holm,
+    iqm,
+    iqm_ci,
+    mean_se,
+    normalize_to_best,
+    rank_sum_test,
+    sign_test,
+)
 
 FIGURE8_NAME = "figure8.md"
 FIGURE9_NAME = "figure9.md"
@@ -62,17 +77,24 @@ def task_estimates(scores: pd.DataFrame, reps: int, seed: int) -> pd.DataFrame:
     for (suite, env), group in scores.groupby(["suite", "env"], sort=False):
         for noise in _noises(scores):
             runs = group[group["noise"] == noise]
-            if runs.empty:
-                continue
-            values = runs["final_return"].dropna().to_numpy(dtype=float)
-            estimate = (
-                Estimate(*iqm_ci(values, reps=reps, seed=seed), runs=values.size)
-                if values.size
-                else Estimate(math.nan, math.nan, math.nan, 0)
-            )
-            steps = (int(runs["timestep"].min()), int(runs["timestep"].max()))
-            rows.append([suite, env, noise, steps, estimate])
+            if not runs.empty:
+                rows.append([suite, env, noise, _steps(runs), _estimate(runs, reps, seed)])
     return pd.DataFrame(rows, columns=["suite", "env", "noise", "steps", "estimate"])
+
+
+def _steps(runs: pd.DataFrame) -> tuple[int, int]:
+    return int(runs["timestep"].min()), int(runs["timestep"].max())
+
+
+def _steps_cell(steps: tuple[int, int]) -> str:
+    return f"{steps[0]:,}" if steps[0] == steps[1] else f"{steps[0]:,} to {steps[1]:,}"
+
+
+def _estimate(runs: pd.DataFrame, reps: int, seed: int) -> Estimate:
+    values = runs["final_return"].dropna().to_numpy(dtype=float)
+    if not values.size:
+        return Estimate(math.nan, math.nan, math.nan, 0)
+    return Estimate(*iqm_ci(values, reps=reps, seed=seed), runs=values.size)
 
 
 def pair_tests(scores: pd.DataFrame) -> pd.DataFrame:
@@ -122,9 +144,7 @@ def figure8_lines(stores: StoreSet, reps: int = 2000, seed: int = 0) -> list[str
                 str(row.env),
                 str(row.noise),
                 str(row.estimate.runs),
-                f"{row.steps[0]:,}"
-                if row.steps[0] == row.steps[1]
-                else f"{row.steps[0]:,} to {row.steps[1]:,}",
+                _steps_cell(row.steps),
                 str(row.estimate),
             ]
             for row in group.itertuples()
@@ -153,6 +173,101 @@ def figure8_lines(stores: StoreSet, reps: int = 2000, seed: int = 0) -> list[str
             "",
         ]
     return lines
+
+
+def _scores_with_arms(stores: StoreSet) -> pd.DataFrame:
+    runs = stores.runs.set_index("run_id")
+    scores = ordered_scores(stores)
+    ids = scores["run_id"]
+    return scores.assign(arm=ids.map(runs["arm"]), env_kwargs=ids.map(runs["env_kwargs"]))
+
+
+def engine_return_tests(
+    stores: StoreSet, against: StoreSet, reps: int = 2000, seed: int = 0
+) -> pd.DataFrame:
+    """Compare each arm's final returns on each task with another engine's runs of it.
+
+    Arms match by task, env_kwargs, noise kind and resolved parameters (names may differ).
+    Nothing is paired across engines: the two-sided rank-sum test of the two samples of final
+    deterministic returns, Holm-corrected over every test of the table.
+
+    :param stores: the runs of one engine (`load_stores`)
+    :param against: another engine's runs of the same tasks
+    :param reps: bootstrap replications of the IQM intervals
+    :param seed: the bootstrap seed
+    :return: one row per matched task and arm (in the order of `stores`) with columns suite,
+        env, noise, other_noise, steps, estimate, other_steps, other_estimate, overlap (the two
+        CIs share a point), p and holm
+    """
+    ours, theirs = _scores_with_arms(stores), _scores_with_arms(against)
+    rows = []
+    for (suite, env, noise), runs in ours.groupby(["suite", "env", "noise"], sort=False):
+        first = runs.iloc[0]
+        match = theirs[
+            (theirs["env"] == env)
+            & (theirs["arm"] == first["arm"])
+            & (theirs["env_kwargs"] == first["env_kwargs"])
+        ]
+        a = runs["final_return"].dropna().to_numpy(dtype=float)
+        b = match["final_return"].dropna().to_numpy(dtype=float)
+        if not (a.size and b.size):
+            continue
+        estimate, other = _estimate(runs, reps, seed), _estimate(match, reps, seed)
+        overlap = max(estimate.low, other.low) <= min(estimate.high, other.high)
+        other_noise = ", ".join(dict.fromkeys(match["noise"]))
+        cells = [suite, env, noise, other_noise, _steps(runs), estimate, _steps(match), other]
+        rows.append([*cells, bool(overlap), rank_sum_test(a, b)])
+    columns = ["suite", "env", "noise", "other_noise", "steps", "estimate", "other_steps"]
+    frame = pd.DataFrame(rows, columns=[*columns, "other_estimate", "overlap", "p"])
+    frame["holm"] = holm(frame["p"].to_numpy(dtype=float)) if rows else []
+    return frame
+
+
+def engine_lines(stores: StoreSet, against: StoreSet, reps: int = 2000, seed: int = 0) -> list[str]:
+    """Return the markdown of `engine_return_tests`: one table over every task.
+
+    :param stores: the runs of one engine
+    :param against: another engine's runs of the same tasks
+    :param reps: bootstrap replications
+    :param seed: the bootstrap seed
+    :return: the lines, with their section title
+    """
+    engine = ", ".join(against.engines) or "the --against stores"
+    title = [f"## Against {engine} (not paired)", ""]
+    if against.runs.empty:
+        return [*title, "No run of the --against stores is complete yet.", ""]
+    tests = engine_return_tests(stores, against, reps, seed)
+    if tests.empty:
+        return [*title, f"No arm of these tasks has runs in {engine}'s stores.", ""]
+    rows = [
+        [
+            str(row.env),
+            str(row.noise) if row.noise == row.other_noise else f"{row.noise} ({row.other_noise})",
+            str(row.estimate.runs),
+            _steps_cell(row.steps),
+            str(row.estimate),
+            str(row.other_estimate.runs),
+            _steps_cell(row.other_steps),
+            str(row.other_estimate),
+            "yes" if row.overlap else "**no**",
+            _p(row.p),
+            _p(row.holm, adjusted=True),
+        ]
+        for row in tests.itertuples()
+    ]
+    ours = stores.engines[0]
+    header = ["task", f"arm ({engine}'s name)", f"{ours} seeds", f"{ours} trained steps"]
+    header += [f"{ours} IQM [95% CI]", f"{engine} seeds", f"{engine} trained steps"]
+    header += [f"{engine} IQM [95% CI]", "CIs overlap", "rank-sum p", "Holm p"]
+    return [
+        *title,
+        f"Each arm's final returns against {engine}'s runs of the same noise kind and parameters"
+        " on the same task: the two-sided Wilcoxon-Mann-Whitney rank-sum test (seeds are not"
+        f" paired across engines), Holm over the table's {len(tests)} tests.",
+        "",
+        *markdown_table(header, rows),
+        "",
+    ]
 
 
 def suite_aggregate(scores: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -270,7 +385,11 @@ def _write(path: Path, lines: list[str]) -> Path:
 
 
 def write_figure8(
-    dirs: Sequence[str | Path], to: str | Path | None = None, reps: int = 2000, seed: int = 0
+    dirs: Sequence[str | Path],
+    to: str | Path | None = None,
+    reps: int = 2000,
+    seed: int = 0,
+    against: Sequence[str | Path] = (),
 ) -> Path:
     """Write figure 8's per-task tables of the stores of one engine to TO/figure8.md.
 
@@ -278,13 +397,17 @@ def write_figure8(
     :param to: the dir to write into (default: the first of `dirs`)
     :param reps: bootstrap replications of every confidence interval
     :param seed: the bootstrap seed (same stores and seed -> same numbers)
+    :param against: output dirs of another engine's runs of the same tasks (rank-sum tests)
     :return: the path of figure8.md
-    :raises ValueError: see `load_stores`
+    :raises ValueError: see `load_stores` and `load_against`
     """
     if reps <= 0:
         raise ValueError(f"reps must be > 0, got {reps}")
     stores = load_stores(dirs)
+    other = load_against(against, stores)
     lines = _header("Figure 8: per task, noises paired by seed", stores)
+    if other is not None:
+        lines[-2] += f" Against: {', '.join(f'`{d}`' for d in other.dirs)}."
     lines += [
         "Final return: the deterministic policy's mean evaluation return at the last"
         f" evaluation; IQM over seeds, [95% stratified-bootstrap CI] ({reps} reps). Sign test:"
@@ -294,6 +417,8 @@ def write_figure8(
         "",
         *figure8_lines(stores, reps, seed),
     ]
+    if other is not None and not stores.runs.empty:
+        lines += engine_lines(stores, other, reps, seed)
     return _write(Path(to if to is not None else dirs[0]) / FIGURE8_NAME, lines)
 
 
