@@ -19,6 +19,7 @@ from perlin_rl.experiments.engines.jax_engine import (
     Message,
     program_groups,
     train_programs,
+    with_patient_collectives,
 )
 from perlin_rl.experiments.sweep.execution import Outcome
 from perlin_rl.experiments.sweep.jax_backend import ProgramsFn
@@ -65,7 +66,8 @@ def train_call(
     """
     # The worker is fresh (max_calls=1), so jax reads these flags when the programs import it.
     flags = os.environ.get("XLA_FLAGS", "")
-    os.environ["XLA_FLAGS"] = f"{flags} {HOST_DEVICES_FLAG}={devices}".strip()
+    flags = f"{flags} {HOST_DEVICES_FLAG}={devices}".strip()
+    os.environ["XLA_FLAGS"] = with_patient_collectives(flags)
     messages: list[Message] = []
     programs(config, runs, messages.append)
     return messages
