@@ -369,13 +369,16 @@ def figure9_lines(stores: StoreSet, figures: Path) -> list[str]:
     ]
 
 
-def _header(title: str, stores: StoreSet) -> list[str]:
+def _header(title: str, stores: StoreSet, against: StoreSet | None = None) -> list[str]:
     counts = "; ".join(
         f"`{d}`: " + ", ".join(f"{n} {status}" for status, n in c.items())
         for d, c in stores.counts.items()
     )
     engines = ", ".join(stores.engines) or "none"
-    return [f"# {title}", "", f"Generated {utc_now()} from {counts} (engine: {engines}).", ""]
+    line = f"Generated {utc_now()} from {counts} (engine: {engines})."
+    if against is not None:
+        line += f" Against: {', '.join(f'`{d}`' for d in against.dirs)}."
+    return [f"# {title}", "", line, ""]
 
 
 def _write(path: Path, lines: list[str]) -> Path:
@@ -405,9 +408,7 @@ def write_figure8(
         raise ValueError(f"reps must be > 0, got {reps}")
     stores = load_stores(dirs)
     other = load_against(against, stores)
-    lines = _header("Figure 8: per task, noises paired by seed", stores)
-    if other is not None:
-        lines[-2] += f" Against: {', '.join(f'`{d}`' for d in other.dirs)}."
+    lines = _header("Figure 8: per task, noises paired by seed", stores, other)
     lines += [
         "Final return: the deterministic policy's mean evaluation return at the last"
         f" evaluation; IQM over seeds, [95% stratified-bootstrap CI] ({reps} reps). Sign test:"
