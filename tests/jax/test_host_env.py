@@ -135,7 +135,7 @@ def test_the_committed_dmc_config_passes_the_engines_check() -> None:
 
 
 def test_unknown_dmc_task_is_refused() -> None:
-    with pytest.raises(ValueError, match=r"no envpool version of dmc task 'cheetah-fly'; choose"):
+    with pytest.raises(ValueError, match=r"dmc task 'cheetah-fly' for the jax engine; choose"):
         DmcPool("cheetah-fly", [0])
 
 

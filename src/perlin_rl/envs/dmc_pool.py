@@ -36,6 +36,13 @@ DMC_OBSERVATION_KEYS: dict[str, tuple[str, ...]] = {
 (shimmy's dict space sorts them; envpool's FingerSpin also reports finger-turn's two target
 entries, which dm_control's spin task does not observe: they are left out)."""
 
+DM_CONTROL_TASKS: frozenset[str] = frozenset({"finger-spin"})
+"""The tasks whose envpool port does not follow dm_control's law here, so the jax engine steps
+dm_control itself (`perlin_rl.envs.dm_control_pool`). finger-spin under sine actions returns
+53.1 on envpool 1.2.5 and 34.8 on dm_control (z = 8.9 over 100 episodes each): the same model
+file and task code, but envpool links MuJoCo 3.6.0 and we pin 3.3.0 (on MuJoCo 3.6.0 and
+dm_control 1.0.38, dm_control returns 52.1, z = 0.48). docs/figures/dmc_law has the table."""
+
 DMC_EPISODE_STEPS = 1000
 """Every task of the suite runs 1000 control steps (dm_control's time limit over its control
 timestep), without action repeat."""
@@ -71,7 +78,7 @@ def check_dmc_task(task: str) -> None:
     """
     if task not in DMC_OBSERVATION_KEYS:
         raise ValueError(
-            f"no envpool version of dmc task {task!r}; choose one of: "
+            f"no host version of dmc task {task!r} for the jax engine; choose one of: "
             f"{', '.join(DMC_OBSERVATION_KEYS)}"
         )
 

@@ -1,4 +1,4 @@
-"""A gymnax env whose envs live on the host, in a batched C simulator (envpool's DMC ports).
+"""A gymnax env whose envs live on the host, in a batched simulator (envpool's DMC ports).
 
 The envs' state is the host pool's, not arrays: each JAX call site (training, evaluation) has
 an env object of its own, and its one callback per step hands the whole vmapped batch (every
@@ -21,11 +21,13 @@ import numpy as np
 from flax import struct
 from gymnax.environments import environment, spaces
 
-from perlin_rl.envs.dmc_pool import DMC_EPISODE_STEPS, DmcPool, dmc_spaces
+from perlin_rl.envs.dm_control_pool import DmControlPool
+from perlin_rl.envs.dmc_pool import DM_CONTROL_TASKS, DMC_EPISODE_STEPS, DmcPool, dmc_spaces
 
 HostPool = Any
 """A batched host simulator with `reset() -> obs` and `step(actions) -> (obs, reward,
-terminated, truncated, final_obs)` over `n` envs (`perlin_rl.envs.dmc_pool.DmcPool`)."""
+terminated, truncated, final_obs)` over `n` envs (`perlin_rl.envs.dmc_pool.DmcPool`,
+`perlin_rl.envs.dm_control_pool.DmControlPool`)."""
 
 
 @struct.dataclass
@@ -221,12 +223,17 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
 
 
 def dmc_host_env(task: str, threads: int = 0) -> HostEnv:
-    """Return a host env of a `dmc` task on envpool.
+    """Return a host env of a `dmc` task: envpool's port, or dm_control's own envs.
+
+    dm_control's own envs step the tasks whose envpool port differs from them
+    (`DM_CONTROL_TASKS`).
 
     :param task: the suite's task name, e.g. ``"cheetah-run"``
-    :param threads: envpool's threads (0: one per core)
+    :param threads: envpool's threads, or dm_control's worker processes (0: one per core)
     """
     size, low, high = dmc_spaces(task)
-    return HostEnv(
-        functools.partial(DmcPool, task, threads=threads), size, low, high, f"dmc/{task}"
-    )
+    if task in DM_CONTROL_TASKS:
+        make_pool = functools.partial(DmControlPool, task, workers=threads)
+    else:
+        make_pool = functools.partial(DmcPool, task, threads=threads)
+    return HostEnv(make_pool, size, low, high, f"dmc/{task}")
