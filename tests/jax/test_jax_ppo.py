@@ -219,13 +219,18 @@ def test_an_interrupted_engine_sends_the_calls_that_ended(monkeypatch: pytest.Mo
         raise KeyboardInterrupt
 
     monkeypatch.setattr(trainer, "train_many", first_call_then_interrupt)
+    monkeypatch.setattr(trainer, "MAX_LANES", 2)  # two calls of one seed each
     config = SweepConfig(envs=[ENV], noises=["perlin", "white"], seeds=2, timesteps=2048)
     sent: list[tuple] = []
     with pytest.raises(KeyboardInterrupt):
         train_programs(config, config.runs(), sent.append)
     done = [message[1] for message in sent if message[0] == "done"]
     assert done == [f"{ENV}:perlin:0", f"{ENV}:white:0"]
-    assert sent[-1][1].startswith(f"jax: {ENV} call 1/1: 2/4 runs done, ")
+    # Each call's runs are announced as it begins: the driver fails only those if it dies.
+    started = [message[1] for message in sent if message[0] == "start"]
+    assert started == [done, [f"{ENV}:perlin:1", f"{ENV}:white:1"]]
+    says = [message[1] for message in sent if message[0] == "say"]
+    assert says[-1].startswith(f"jax: {ENV} call 1/2: 2/4 runs done, ")
 
 
 @pytest.mark.slow

@@ -66,9 +66,23 @@ def one_then_raising_programs(
     config: SweepConfig, runs: Sequence[RunConfig], send: Callable[[tuple], None]
 ) -> None:
     # A jax engine's programs (`JaxBackend(programs=...)`): one call's run, then an error.
+    send(("start", [runs[0].run_id]))
     send(("say", "fake engine: first call done"))
     send(("done", runs[0].run_id, expected_records(runs[0]), 1.0))
+    send(("start", [runs[1].run_id]))
     raise RuntimeError("the program diverged on purpose")
+
+
+def dying_in_the_second_call_programs(
+    config: SweepConfig, runs: Sequence[RunConfig], send: Callable[[tuple], None]
+) -> None:
+    # A jax engine's programs whose process dies (as XLA's abort) in its second call of two
+    # runs: the first call's two runs are done, the later calls' runs never started.
+    send(("start", [run.run_id for run in runs[:2]]))
+    for run in runs[:2]:
+        send(("done", run.run_id, expected_records(run), 1.0))
+    send(("start", [run.run_id for run in runs[2:4]]))
+    os._exit(6)
 
 
 def devices_checking_programs(

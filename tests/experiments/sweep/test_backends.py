@@ -72,6 +72,24 @@ def test_the_jax_backend_keeps_what_its_process_sent_and_fails_the_rest(tmp_path
     assert "fake engine: first call done" in capfd.readouterr().err
 
 
+def test_runs_the_dead_jax_engine_never_started_stay_pending(tmp_path):
+    config = validate(SweepConfig, {**TINY, "seeds": 3})
+    with ResultsStore.in_dir(tmp_path) as store:
+        todo = plan(store, config)
+        backend = JaxBackend(config, programs=sweep_fakes.dying_in_the_second_call_programs)
+        summary = drive(store, todo, backend, len(todo))
+        status = {r["run_id"]: r["status"] for r in store.runs()}
+        assert [status[run.run_id] for run in todo] == ["complete"] * 2 + ["failed"] * 2 + [
+            "pending"
+        ] * 2
+        # A resumed sweep trains the never-started runs without --retry-failed.
+        assert [run.run_id for run in plan(store, config)] == [run.run_id for run in todo[4:]]
+    assert (summary.complete, summary.failed, summary.pending) == (2, 2, 2)
+    assert set(summary.failures.values()) == {
+        "the jax engine's process ended (exit code 6) during this run"
+    }
+
+
 @pytest.mark.slow
 def test_local_and_ray_backends_give_the_same_complete_store(tmp_path, local_ray):
     # Pendulum's evaluation episodes are 200 steps (MountainCar's 999): two rollouts per run.

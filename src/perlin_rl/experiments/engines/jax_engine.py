@@ -27,7 +27,8 @@ COLLECTIVE_TIMEOUT_SECONDS = 3600
 before XLA aborts the process. XLA's default, 40 s, killed a 40-lane DMC call whose first host
 step (building 200 envpool envs) took over a minute on a loaded machine."""
 Message = tuple[Any, ...]
-"""What the engine's process sends the driver: ("say", line), ("done", run_id, records,
+"""What the engine's process sends the driver: ("say", line), ("start", run_ids) as a call
+(or the compile before its first call) begins to train them, ("done", run_id, records,
 seconds) or ("error", traceback)."""
 
 
@@ -233,9 +234,16 @@ def _train_program(
     specs = {run.noise.name: run for run in runs}
     seeds = sorted({run.seed for run in runs})
     run_ids = {(run.noise.name, run.seed): run.run_id for run in runs}
-    lanes = len(names) * len(seeds)
-    calls = math.ceil(lanes / lane_width(len(names), lanes, MAX_LANES))
+    order = [(noise, seed) for seed in seeds for noise in names]  # train_many's lanes
+    width = lane_width(len(names), len(order), MAX_LANES)
+    calls = math.ceil(len(order) / width)
+
+    def start(call: int) -> None:
+        lanes = order[call * width : (call + 1) * width]
+        send(("start", [run_ids[lane] for lane in lanes if lane in run_ids]))
+
     send(("say", f"jax: compiling {env} ({len(names)} noises x {len(seeds)} seeds, {calls} calls)"))
+    start(0)
     last = started = time.perf_counter()
     call = 0
 
@@ -263,6 +271,8 @@ def _train_program(
                 f"done, {rate:,.0f} steps/s",
             )
         )
+        if call < calls:
+            start(call)
 
     train_many(
         env,

@@ -163,9 +163,12 @@ def drive(
                     store.start(run.run_id)
                     backend.submit(run)
                 for outcome in backend.wait(_POLL_SECONDS):
-                    if outcome.records is None and stop is not None and stop.requested:
-                        # Ctrl-C reaches the whole process group: a worker or Ray node that it
-                        # killed did not fail; its run stays to do.
+                    if outcome.records is None and (
+                        outcome.error is None or (stop is not None and stop.requested)
+                    ):
+                        # A run its engine never started, or one whose worker or Ray node
+                        # Ctrl-C killed (it reaches the whole process group), did not fail:
+                        # it stays to do.
                         dropped.append(outcome.run_id)
                         continue
                     if outcome.records is not None:

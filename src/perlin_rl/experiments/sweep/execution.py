@@ -27,8 +27,9 @@ class Outcome:
     """What a run gives back to the driver.
 
     :param run_id: the run
-    :param records: its records, None if it failed
-    :param error: the traceback or the reason it failed, None on success
+    :param records: its records, None if it failed or did not run
+    :param error: the traceback or the reason it failed; None on success, and with no records
+        for a run that did not start (its engine ended first: it stays to do)
     :param wall_time: seconds the run took, None if unknown (its worker died)
     """
 

@@ -43,7 +43,9 @@ class JaxBackend:
     """Trains every submitted run in one spawned process, returning each call's runs as it ends.
 
     The driver's stop (Ctrl-C, SIGTERM) kills that process, compiling or training; its
-    finished calls are kept. If it raises or dies, its runs not yet returned fail.
+    finished calls are kept. If it raises or dies, the runs of the call it was compiling or
+    training fail, and the runs no call had started go back to the driver as not run (they
+    stay pending in the store, so a resumed sweep trains them without `--retry-failed`).
 
     :param config: the sweep
     :param programs: the function that trains the runs in the process (a module-level one)
@@ -56,6 +58,7 @@ class JaxBackend:
     def __init__(self, config: SweepConfig, programs: ProgramsFn = train_programs) -> None:
         self._config, self._programs = config, programs
         self._runs: dict[str, RunConfig] = {}
+        self._started: set[str] = set()
         self._process: Any = None
         self._conn: Connection | None = None
 
@@ -79,7 +82,7 @@ class JaxBackend:
         self._conn = receiver
 
     def wait(self, timeout: float) -> list[Outcome]:
-        """Return the runs of the calls that ended, and fail the rest if the process ended."""
+        """Return the runs of calls that ended; once the process ended, the rest (see the class)."""
         if not self._runs:
             return []
         if self._process is None:
@@ -95,6 +98,8 @@ class JaxBackend:
                 message = self._conn.recv()
                 if message[0] == "say":
                     print(message[1], file=sys.stderr, flush=True)
+                elif message[0] == "start":
+                    self._started.update(message[1])
                 elif message[0] == "done":
                     _, run_id, records, seconds = message
                     self._runs.pop(run_id, None)
@@ -106,8 +111,11 @@ class JaxBackend:
         if error is not None or ended:
             self._process.join()
             code = self._process.exitcode
-            error = error or f"the jax engine's process ended (exit code {code}) before this run"
-            outcomes += [Outcome(run_id, None, error, None) for run_id in self._runs]
+            error = error or f"the jax engine's process ended (exit code {code}) during this run"
+            outcomes += [
+                Outcome(run_id, None, error if run_id in self._started else None, None)
+                for run_id in self._runs
+            ]
             self._runs.clear()
         return outcomes
 
