@@ -120,6 +120,7 @@ def _stored(out: Path) -> tuple[str | None, dict[tuple[str, str, int], dict]]:
     """Return a sweep store's engine and its records by (run id, kind, timestep)."""
     with ResultsStore.in_dir(out, readonly=True) as store:
         rows = {(r["run_id"], r["kind"], r["timestep"]): r for r in store.records()}
+        assert json.loads(store.get_meta("physics") or "{}") == {ENV: "JAX (gymnasium's equations)"}
         return store.get_meta("engine"), rows
 
 

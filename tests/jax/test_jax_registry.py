@@ -38,3 +38,23 @@ def test_train_many_refuses_bad_seeds_and_budgets_before_compiling(
 ) -> None:
     with pytest.raises(ValueError, match=message):
         train_many("MountainCarContinuous-v0", ["white"], seeds=seeds, timesteps=timesteps)
+
+
+def test_each_env_names_the_physics_that_steps_it() -> None:
+    from importlib.metadata import version
+
+    from perlin_rl.jax.envs import physics_of
+
+    mujoco = f"MuJoCo {version('mujoco')}"
+    assert physics_of("mazes/MazeStatic-v1") == f"{mujoco} on the host, with its contacts"
+    assert physics_of("mazes/MazeStatic-v1", contacts=False).startswith("JAX, MuJoCo's step")
+    assert (
+        physics_of("mujocomaze/PointUMaze-v1", contacts=False)
+        == f"{mujoco} on the host, contacts off"
+    )
+    assert physics_of("dmc/cheetah-run").startswith(f"envpool {version('envpool')}'s C++ port")
+    assert physics_of("dmc/finger-spin") == (
+        f"dm_control {version('dm-control')} on {mujoco}, in host processes"
+    )
+    with pytest.raises(ValueError, match="no JAX version of env 'Pendulum-v1'"):
+        physics_of("Pendulum-v1")

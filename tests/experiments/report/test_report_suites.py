@@ -3,11 +3,12 @@
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy import stats
 
 from perlin_rl.cli import main
-from perlin_rl.experiments.report.stores import load_stores
+from perlin_rl.experiments.report.stores import StoreSet, load_stores
 from perlin_rl.experiments.report.suites import (
     FIGURE8_NAME,
     FIGURE9_NAME,
@@ -89,6 +90,8 @@ def stores(tmp_path_factory):
     for name, suites in {"dmc": ("dmc",), "rest": ("mujocomaze", "mountaincar")}.items():
         with ResultsStore.in_dir(root / name) as store:
             store.set_meta({"engine": "jax"})
+            if name == "dmc":
+                store.set_meta({"physics": json.dumps({"dmc/a": "port X", "dmc/b": "port X"})})
             fill(store, suites)
     # Another engine's runs of dmc: perlin under another name, 3 above; white with other
     # parameters, so unmatched; pink as it is.
@@ -152,6 +155,7 @@ def test_write_figures_8_and_9_and_the_cli(stores, tmp_path, capsys):
     path = write_figure8(stores, to=tmp_path, reps=50)
     text = path.read_text()
     assert path.name == FIGURE8_NAME
+    assert "(engine: jax). Physics: port X (`dmc/a`, `dmc/b`).\n" in text
     assert "## dmc" in text and "## mujocomaze" in text
     assert "| dmc/a | perlin vs white | 5 | 5:0 | 0 | 0.062 | 0.19 |" in text
     path = write_figure9(stores, to=tmp_path)
@@ -204,3 +208,10 @@ def test_figure8_against_another_engine_and_its_refusals(stores, tmp_path, capsy
     assert main([*argv, "--against", str(sb3)]) == 0
     assert main([*argv, "--against", str(stores[1])]) == 2
     assert "name them among the DIRs instead" in capsys.readouterr().err
+
+
+def test_the_physics_sentence_groups_envs_by_simulator() -> None:
+    physics = {f"dmc/{t}": "envpool" for t in "abcd"} | {"dmc/e": "dm_control"}
+    stores = StoreSet((), pd.DataFrame(), pd.DataFrame(), {}, physics)
+    assert stores.physics_sentence() == "Physics: envpool (4 envs); dm_control (`dmc/e`)."
+    assert StoreSet((), pd.DataFrame(), pd.DataFrame(), {}).physics_sentence() == ""

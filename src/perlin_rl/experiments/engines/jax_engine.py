@@ -7,6 +7,7 @@ engine, so `perlin-rl report` reads its runs unchanged.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import time
@@ -164,20 +165,27 @@ def check_jax_sweep(config: SweepConfig) -> None:
             )
 
 
-def store_meta(ray_address: str | None = None) -> dict[str, str]:
-    """Return what the store's meta says of the engine: its name and XLA's devices.
+def store_meta(config: SweepConfig, ray_address: str | None = None) -> dict[str, str]:
+    """Return what the store's meta says of the engine: its name, XLA's devices, the physics.
 
+    :param config: the sweep
     :param ray_address: the Ray cluster whose tasks train the calls; None = this machine
-    :return: {"engine": "jax", "devices": e.g. "2 x cpu (cpu)"}
+    :return: {"engine": "jax", "devices": e.g. "2 x cpu (cpu)", "physics": JSON of what
+        steps each env (`perlin_rl.jax.envs.physics_of`)}
     """
+    from perlin_rl.jax.envs import physics_of
+
+    envs = dict.fromkeys(run.env for run in config.runs())
+    physics = {env: physics_of(env, **config.env_kwargs) for env in envs}
+    meta = {"engine": ENGINE, "physics": json.dumps(physics)}
     if ray_address is not None:
-        return {"engine": ENGINE, "devices": f"Ray tasks of a whole node each at {ray_address}"}
+        return {**meta, "devices": f"Ray tasks of a whole node each at {ray_address}"}
     one_xla_device_per_core()
     import jax
 
     devices = jax.local_devices()
     kinds = dict.fromkeys(f"{d.platform} ({d.device_kind})" for d in devices)
-    return {"engine": ENGINE, "devices": f"{len(devices)} x {', '.join(kinds)}"}
+    return {**meta, "devices": f"{len(devices)} x {', '.join(kinds)}"}
 
 
 def program_groups(runs: Sequence[RunConfig]) -> list[list[RunConfig]]:

@@ -326,7 +326,8 @@ def write_figure7(
         "# Figure 7: the mazes, arms paired by seed",
         "",
         f"Generated {utc_now()} from {counts}."
-        + (f" Against: {', '.join(f'`{d}`' for d in other.dirs)}." if other else ""),
+        + (f" Against: {', '.join(f'`{d}`' for d in other.dirs)}." if other else "")
+        + (f" {stores.physics_sentence()}" if stores.physics else ""),
         "",
         "Per run, the final deterministic evaluation (its last): the policy at the goal in all"
         " of its episodes (the primary criterion of docs/results.md) or in any. Training: the"

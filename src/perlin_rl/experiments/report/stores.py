@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
@@ -29,17 +29,35 @@ class StoreSet:
         env_kwargs and arm (canonical JSON), noise_kind and arm_label (e.g. "perlin k_speed=0.1")
     :param records: the records of those runs, with env, suite, noise and seed
     :param counts: per dir, the number of runs per status
+    :param physics: per env, what stepped it, as the jax engine's stores record it (its meta's
+        "physics"; SB3's stores do not: their envs are the gymnasium ones)
     """
 
     dirs: tuple[str, ...]
     runs: pd.DataFrame
     records: pd.DataFrame
     counts: dict[str, dict[str, int]]
+    physics: dict[str, str] = field(default_factory=dict)
 
     @property
     def engines(self) -> list[str]:
         """The engines of the stores' complete runs, in order of appearance."""
         return list(dict.fromkeys(self.runs["engine"])) if not self.runs.empty else []
+
+    def physics_sentence(self) -> str:
+        """Return "Physics: ..." naming what stepped the envs, each with its envs; "" if unknown.
+
+        Envs that share a simulator are named together, or counted when more than three.
+        """
+        envs_of: dict[str, list[str]] = {}
+        for env, what in self.physics.items():
+            envs_of.setdefault(what, []).append(env)
+        named = {
+            what: ", ".join(f"`{e}`" for e in envs) if len(envs) <= 3 else f"{len(envs)} envs"
+            for what, envs in envs_of.items()
+        }
+        parts = [f"{what} ({envs})" for what, envs in named.items()]
+        return f"Physics: {'; '.join(parts)}." if parts else ""
 
 
 def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
@@ -84,12 +102,13 @@ def load_stores(dirs: Sequence[str | Path], one_engine: bool = True) -> StoreSet
     """
     if not dirs:
         raise ValueError("no output dir given; name one or more dirs holding a results.sqlite")
-    runs, records, counts = [], [], {}
+    runs, records, counts, physics = [], [], {}, {}
     for out_dir in map(str, dirs):
         with ResultsStore.in_dir(out_dir, readonly=True) as store:
             store_runs, store_records = load_results(store)
             counts[out_dir] = store.counts()
             engine = store.get_meta("engine") or DEFAULT_ENGINE
+            physics.update(json.loads(store.get_meta("physics") or "{}"))
         if store_runs.empty:
             continue
         described = pd.DataFrame(
@@ -102,10 +121,11 @@ def load_stores(dirs: Sequence[str | Path], one_engine: bool = True) -> StoreSet
         runs.append(store_runs.assign(store=out_dir, engine=engine, **described))
         records.append(store_records)
     if not runs:
-        return StoreSet(tuple(map(str, dirs)), pd.DataFrame(), pd.DataFrame(), counts)
+        return StoreSet(tuple(map(str, dirs)), pd.DataFrame(), pd.DataFrame(), counts, physics)
     merged = pd.concat(runs, ignore_index=True)
     _check(merged, one_engine)
-    return StoreSet(tuple(map(str, dirs)), merged, pd.concat(records, ignore_index=True), counts)
+    all_records = pd.concat(records, ignore_index=True)
+    return StoreSet(tuple(map(str, dirs)), merged, all_records, counts, physics)
 
 
 def load_against(against: Sequence[str | Path], stores: StoreSet) -> StoreSet | None:

@@ -378,6 +378,8 @@ def _header(title: str, stores: StoreSet, against: StoreSet | None = None) -> li
     line = f"Generated {utc_now()} from {counts} (engine: {engines})."
     if against is not None:
         line += f" Against: {', '.join(f'`{d}`' for d in against.dirs)}."
+    if stores.physics:
+        line += f" {stores.physics_sentence()}"
     return [f"# {title}", "", line, ""]
 
 

@@ -76,7 +76,7 @@ def run_sweep(
             _check_engine(store, out, backend)
             todo = plan(store, config, retry_failed, rows)
             if backend == JAX_ENGINE:
-                store.set_meta(jax_store_meta(ray_address))
+                store.set_meta(jax_store_meta(config, ray_address))
             total = len(store.runs())
             print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
             found.keep()

@@ -9,11 +9,12 @@ from __future__ import annotations
 import inspect
 import os
 from collections.abc import Callable
+from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
 from gymnax.environments.environment import Environment, EnvParams
 
-from perlin_rl.envs.dmc_pool import DMC_OBSERVATION_KEYS
+from perlin_rl.envs.dmc_pool import DM_CONTROL_TASKS, DMC_OBSERVATION_KEYS
 from perlin_rl.envs.mujoco_maze.agents import HOST_AGENTS
 from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
 from perlin_rl.extras import extra_needed
@@ -117,3 +118,32 @@ def make_jax_env(env_id: str, **env_kwargs: Any) -> tuple[Environment, EnvParams
         )
     env = _ENVS[gym_id](**env_kwargs)
     return env, env.default_params
+
+
+def _version(package: str) -> str:
+    try:
+        return version(package)
+    except PackageNotFoundError:
+        return "(not installed)"
+
+
+def physics_of(env_id: str, **env_kwargs: Any) -> str:
+    """Return what steps an env's physics in the jax engine, with its versions (for a store).
+
+    :param env_id: one of JAX_ENV_IDS, or its ``"<suite>/<task>"`` id
+    :param env_kwargs: the env's keyword arguments (the mazes' ``contacts``)
+    :raises ValueError: an id without a JAX version
+    """
+    gym_id = _known(env_id)
+    mujoco = f"MuJoCo {_version('mujoco')}"
+    if gym_id == "MountainCarContinuous-v0":
+        return "JAX (gymnasium's equations)"
+    if gym_id.startswith("dm_control/"):
+        task = gym_id.removeprefix("dm_control/").removesuffix("-v0")
+        if task in DM_CONTROL_TASKS:
+            return f"dm_control {_version('dm-control')} on {mujoco}, in host processes"
+        return f"envpool {_version('envpool')}'s C++ port (its own MuJoCo build)"
+    contacts = env_kwargs.get("contacts", True)
+    if gym_id.startswith("PerlinRL/") and not contacts:
+        return "JAX, MuJoCo's step without contacts in closed form"
+    return f"{mujoco} on the host, " + ("with its contacts" if contacts else "contacts off")
