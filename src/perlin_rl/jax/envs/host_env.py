@@ -64,7 +64,8 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     :param action_low: the action box's lower bounds
     :param action_high: the action box's upper bounds
     :param name: the env's id
-    :ivar build_seconds: the seconds spent building pools so far (inside the program's calls)
+    :ivar build_seconds: the seconds spent building pools so far, each with its first reset
+        (inside the program's calls)
     """
 
     def __init__(
@@ -114,8 +115,11 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
                 seeds = [int((int(r[0]) * 2654435761 + int(r[-1])) % 2**31) for r in rows]
                 start = perf_counter()
                 self._pool = self.make_pool(seeds)
+                # The first reset is part of the build: dm_control's pool builds its envs then.
+                obs = self._pool.reset()
                 self.build_seconds += perf_counter() - start
-            obs = self._pool.reset()
+            else:
+                obs = self._pool.reset()
             self._elapsed = np.zeros(len(rows), np.int64)
         lead = np.shape(key_data)[:-1]
         return obs.reshape(*lead, -1).astype(np.float32), np.zeros(lead, np.int32)
