@@ -44,9 +44,9 @@ def test_the_pool_steps_as_the_gymnasium_envs_across_an_episode_end_and_ends_its
 
 
 def test_the_jax_engine_steps_dm_control_only_where_envpool_differs() -> None:
-    assert sorted(DM_CONTROL_TASKS) == ["finger-spin"]
-    assert isinstance(dmc_host_env("finger-spin").make_pool([0]), DmControlPool)
-    assert isinstance(dmc_host_env("finger-turn_hard").make_pool([0]), DmcPool)
+    assert sorted(DM_CONTROL_TASKS) == ["finger-spin", "finger-turn_hard"]
+    assert isinstance(dmc_host_env("finger-turn_hard").make_pool([0]), DmControlPool)
+    assert isinstance(dmc_host_env("cheetah-run").make_pool([0]), DmcPool)
 
 
 def test_bad_pools_are_refused() -> None:

@@ -13,7 +13,14 @@ import numpy as np
 import pytest
 
 from perlin_rl.envs import make_single_env
-from perlin_rl.envs.dmc_law import LawCheck, check_law, law_table
+from perlin_rl.envs.dmc_law import (
+    LawCheck,
+    check_law,
+    check_observations,
+    law_table,
+    observation_names,
+    observation_table,
+)
 from perlin_rl.envs.dmc_pool import DMC_EPISODE_STEPS, DMC_OBSERVATION_KEYS, DmcPool, dmc_spaces
 from perlin_rl.envs.suites import SUITE_SPECS
 from perlin_rl.jax.envs import JAX_ENV_IDS, make_jax_env
@@ -86,6 +93,19 @@ def test_the_law_check_flags_different_returns() -> None:
     assert "z < 2.24" in table[0] and "agrees" in table[2] and "**differs**" in table[3]
     with pytest.raises(ValueError, match="unknown policy 'noisy'; choose one of: zero, sine"):
         check_law("cartpole-swingup", "noisy", 4)
+
+
+def test_the_observation_check_tests_every_entry_and_reports_each_tasks_worst() -> None:
+    checks = check_observations("point_mass-easy", episodes=3, seed=1)
+    names = observation_names("point_mass-easy")
+    assert names == ["position[0]", "position[1]", "velocity[0]", "velocity[1]"]
+    assert [c.statistic for c in checks[:2]] == ["mean position[0]", "mean abs position[0]"]
+    assert len(checks) == 8 and all(c.envpool.shape == c.dm_control.shape == (3,) for c in checks)
+    assert all((c.envpool >= 0).all() for c in checks[1::2])  # means of absolute values
+    apart = LawCheck("t", "sine", np.array([5.0, 5.1, 4.9]), np.array([1.0, 1.1, 0.9]), "mean x")
+    table = observation_table([*checks, apart])
+    assert "z < 2.77" in table[0] and "| point_mass-easy | 3 | 8 |" in table[2]
+    assert table[3] == f"| t | 3 | 1 | {apart.z():.2f} | mean x | **differs** |"
 
 
 def test_a_vmapped_batch_steps_as_its_lanes_alone() -> None:

@@ -53,7 +53,7 @@ def test_each_env_names_the_physics_that_steps_it() -> None:
         == f"{mujoco} on the host, contacts off"
     )
     assert physics_of("dmc/cheetah-run").startswith(f"envpool {version('envpool')}'s C++ port")
-    assert physics_of("dmc/finger-spin") == (
+    assert physics_of("dmc/finger-turn_hard") == (
         f"dm_control {version('dm-control')} on {mujoco}, in host processes"
     )
     with pytest.raises(ValueError, match="no JAX version of env 'Pendulum-v1'"):

@@ -1,11 +1,16 @@
-"""envpool's DMC ports against dm_control by the law of whole episodes' returns.
+"""envpool's DMC ports against dm_control by the law of whole episodes.
 
 envpool cannot be set to a dm_control state, so its ports (`perlin_rl.envs.dmc_pool`) are
-checked by what they do over whole episodes from their own random resets: the mean return of
-fixed policies, zero and sine actions (open loop) and uniform random actions, over many
-episodes in both simulators, compared with a two-sample z statistic. Run over the suite:
+checked by what they do over whole episodes from their own random resets, in both simulators,
+each difference of means over its standard error (a two-sample z statistic):
+
+- the mean return of fixed policies: zero and sine actions (open loop) and uniform random ones;
+- with `--observations`, the dynamics under sine actions: per episode, the mean of every
+  observation entry and of its absolute value (a far finer test than the returns: the returns
+  of a sparse task can agree while its bodies move differently).
 
     python -m perlin_rl.envs.dmc_law [--tasks cheetah-run,...] [--episodes 100] [--workers 2]
+        [--observations]
 """
 
 from __future__ import annotations
@@ -33,21 +38,24 @@ POLICIES = ("zero", "sine", "random")
 
 @dataclass(frozen=True)
 class LawCheck:
-    """The returns of one policy on one task in both simulators.
+    """One statistic of the episodes of one policy on one task in both simulators.
 
     :param task: the `dmc` suite's task
     :param policy: one of `POLICIES`
-    :param envpool: the episodes' returns on envpool's port
-    :param dm_control: the episodes' returns on dm_control through our gymnasium env
+    :param envpool: the statistic of each episode on envpool's port
+    :param dm_control: the statistic of each episode on dm_control through our gymnasium env
+    :param statistic: what was measured per episode: ``"return"``, or e.g.
+        ``"mean abs velocity[2]"`` (an observation entry's mean absolute value)
     """
 
     task: str
     policy: str
     envpool: np.ndarray
     dm_control: np.ndarray
+    statistic: str = "return"
 
     def z(self) -> float:
-        """Return the difference of the mean returns over its standard error.
+        """Return the difference of the statistic's means over its standard error.
 
         With no spread in either simulator: 0 if the means agree exactly, else infinite.
         """
@@ -69,18 +77,18 @@ def _actions(
     return rng.uniform(low, high, (n, len(low)))
 
 
-def check_law(task: str, policy: str, episodes: int, seed: int = 0) -> LawCheck:
-    """Run `episodes` episodes of a fixed policy on both simulators of a task.
+@dataclass(frozen=True)
+class _Episodes:
+    # Each simulator's episodes of one policy: returns (episodes,), observations
+    # (episodes, steps + 1, entries) from the reset's on.
+    envpool_returns: np.ndarray
+    dm_control_returns: np.ndarray
+    envpool_obs: np.ndarray
+    dm_control_obs: np.ndarray
 
-    Each simulator resets from its own seeds (envpool's envs `seed`, `seed + 1`, ...; the
-    gymnasium env `seed + 10_000 + e`), and the random policy draws from its own generator.
 
-    :param task: a task of the `dmc` suite
-    :param policy: one of `POLICIES`
-    :param episodes: episodes per simulator (at least 2)
-    :param seed: the seed of the resets and of the random actions
-    :raises ValueError: an unknown policy or task, or fewer than 2 episodes
-    """
+def _episodes(task: str, policy: str, episodes: int, seed: int) -> _Episodes:
+    """Run `episodes` episodes of a fixed policy on both simulators of a task."""
     from perlin_rl.envs.factory import make_single_env
 
     if policy not in POLICIES:
@@ -91,23 +99,82 @@ def check_law(task: str, policy: str, episodes: int, seed: int = 0) -> LawCheck:
     pool = DmcPool(task, [seed + e for e in range(episodes)], threads=1)
     rng = np.random.default_rng(seed)
     ours = np.zeros(episodes)
-    pool.reset()
+    our_obs = [pool.reset()]
     for t in range(DMC_EPISODE_STEPS):
-        ours += pool.step(_actions(policy, t, rng, episodes, low, high))[1]
+        step = pool.step(_actions(policy, t, rng, episodes, low, high))
+        ours += step[1]
+        our_obs.append(step[4])
     reference = make_single_env(f"dmc/{task}")
     theirs = np.zeros(episodes)
+    their_obs = []
     for e in range(episodes):
-        reference.reset(seed=seed + 10_000 + e)
+        seen = [reference.reset(seed=seed + 10_000 + e)[0]]
         for t in range(DMC_EPISODE_STEPS):
             action = _actions(policy, t, rng, 1, low, high)[0].astype(np.float32)
-            theirs[e] += reference.step(action)[1]
+            obs, reward, *_ = reference.step(action)
+            theirs[e] += reward
+            seen.append(obs)
+        their_obs.append(seen)
     reference.close()
-    return LawCheck(task, policy, ours, theirs)
+    return _Episodes(ours, theirs, np.stack(our_obs, 1), np.asarray(their_obs, np.float64))
+
+
+def check_law(task: str, policy: str, episodes: int, seed: int = 0) -> LawCheck:
+    """Compare the returns of `episodes` episodes of a fixed policy on both simulators.
+
+    Each simulator resets from its own seeds (envpool's envs `seed`, `seed + 1`, ...; the
+    gymnasium env `seed + 10_000 + e`), and the random policy draws from its own generator.
+
+    :param task: a task of the `dmc` suite
+    :param policy: one of `POLICIES`
+    :param episodes: episodes per simulator (at least 2)
+    :param seed: the seed of the resets and of the random actions
+    :raises ValueError: an unknown policy or task, or fewer than 2 episodes
+    """
+    runs = _episodes(task, policy, episodes, seed)
+    return LawCheck(task, policy, runs.envpool_returns, runs.dm_control_returns)
+
+
+def observation_names(task: str) -> list[str]:
+    """Return the names of a task's flat observation entries, e.g. ``"velocity[2]"``."""
+    import envpool
+
+    from perlin_rl.envs.dmc_pool import envpool_id
+
+    spaces = envpool.make_spec(envpool_id(task)).observation_space.spaces
+    names = []
+    for key in DMC_OBSERVATION_KEYS[task]:
+        size = int(np.prod(spaces[key].shape))
+        names += [key] if size == 1 else [f"{key}[{i}]" for i in range(size)]
+    return names
+
+
+def check_observations(task: str, episodes: int, seed: int = 0) -> list[LawCheck]:
+    """Compare the dynamics under sine actions: each observation entry's mean and mean |.|.
+
+    :param task: a task of the `dmc` suite
+    :param episodes: episodes per simulator (at least 2)
+    :param seed: the seed of the resets
+    :return: two checks per observation entry, named by `observation_names`
+    """
+    runs = _episodes(task, "sine", episodes, seed)
+    checks = []
+    for j, name in enumerate(observation_names(task)):
+        ours, theirs = runs.envpool_obs[..., j], runs.dm_control_obs[..., j]
+        checks.append(LawCheck(task, "sine", ours.mean(1), theirs.mean(1), f"mean {name}"))
+        checks.append(
+            LawCheck(task, "sine", np.abs(ours).mean(1), np.abs(theirs).mean(1), f"mean abs {name}")
+        )
+    return checks
 
 
 def _check_all_policies(args: tuple[str, int, int]) -> list[LawCheck]:
     task, episodes, seed = args
     return [check_law(task, policy, episodes, seed) for policy in POLICIES]
+
+
+def _check_observations(args: tuple[str, int, int]) -> list[LawCheck]:
+    return check_observations(*args)
 
 
 def z_bound(tests: int, alpha: float = 0.05) -> float:
@@ -138,6 +205,25 @@ def law_table(checks: Sequence[LawCheck]) -> list[str]:
     return lines
 
 
+def observation_table(checks: Sequence[LawCheck]) -> list[str]:
+    """Return a markdown table of the observation checks, a row per task: its largest z.
+
+    A task agrees when every z of its statistics is below `z_bound` over all the checks.
+    """
+    bound = z_bound(len(checks))
+    lines = [
+        f"| task | episodes | statistics | largest z | at | z < {bound:.2f} |",
+        "| --- | ---: | ---: | ---: | --- | --- |",
+    ]
+    for task in dict.fromkeys(c.task for c in checks):
+        mine = [c for c in checks if c.task == task]
+        worst = max(mine, key=LawCheck.z)
+        verdict = "agrees" if worst.z() < bound else "**differs**"
+        cells = [task, str(len(worst.envpool)), str(len(mine)), f"{worst.z():.2f}"]
+        lines.append("| " + " | ".join([*cells, worst.statistic, verdict]) + " |")
+    return lines
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Check the suite's tasks and print the table (see the module)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -145,6 +231,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--episodes", type=int, default=100, help="episodes per simulator")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument(
+        "--observations",
+        action="store_true",
+        help="check the dynamics under sine actions (every observation entry) instead",
+    )
     args = parser.parse_args(argv)
     tasks = args.tasks.split(",")
     for task in tasks:
@@ -156,10 +247,15 @@ def main(argv: Sequence[str] | None = None) -> None:
         parser.error(
             f"--episodes must be >= 2 and --workers >= 1, got {args.episodes}, {args.workers}"
         )
+    check, table = (
+        (_check_observations, observation_table)
+        if args.observations
+        else (_check_all_policies, law_table)
+    )
     with ProcessPoolExecutor(args.workers) as pool:
         jobs = [(task, args.episodes, args.seed) for task in tasks]
-        checks = [c for result in pool.map(_check_all_policies, jobs) for c in result]
-    print("\n".join(law_table(checks)))
+        checks = [c for result in pool.map(check, jobs) for c in result]
+    print("\n".join(table(checks)))
 
 
 if __name__ == "__main__":

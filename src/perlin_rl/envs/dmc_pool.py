@@ -36,12 +36,14 @@ DMC_OBSERVATION_KEYS: dict[str, tuple[str, ...]] = {
 (shimmy's dict space sorts them; envpool's FingerSpin also reports finger-turn's two target
 entries, which dm_control's spin task does not observe: they are left out)."""
 
-DM_CONTROL_TASKS: frozenset[str] = frozenset({"finger-spin"})
-"""The tasks whose envpool port does not follow dm_control's law here, so the jax engine steps
-dm_control itself (`perlin_rl.envs.dm_control_pool`). finger-spin under sine actions returns
-53.1 on envpool 1.2.5 and 34.8 on dm_control (z = 8.9 over 100 episodes each): the same model
-file and task code, but envpool links MuJoCo 3.6.0 and we pin 3.3.0 (on MuJoCo 3.6.0 and
-dm_control 1.0.38, dm_control returns 52.1, z = 0.48). docs/figures/dmc_law has the table."""
+DM_CONTROL_TASKS: frozenset[str] = frozenset({"finger-spin", "finger-turn_hard"})
+"""The tasks whose envpool port does not follow dm_control here, so the jax engine steps
+dm_control itself (`perlin_rl.envs.dm_control_pool`): the finger's. envpool 1.2.5 links MuJoCo
+3.6.0 and we pin 3.3.0, and the finger moves differently on them (same model file and task
+code): under sine actions finger-spin returns 53.1 on envpool and 34.8 on dm_control (z = 8.9,
+100 episodes each), and finger-turn_hard's spinner turns at half the mean speed on envpool
+(z = 33 over 30 episodes, though its returns agree). On MuJoCo 3.6.0 and dm_control 1.0.38 both
+agree with envpool; no other task differs (`perlin_rl.envs.dmc_law`, docs/figures/dmc_law)."""
 
 DMC_EPISODE_STEPS = 1000
 """Every task of the suite runs 1000 control steps (dm_control's time limit over its control
