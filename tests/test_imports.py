@@ -101,6 +101,23 @@ def test_the_cli_names_a_missing_extra_in_one_line_with_exit_2(tmp_path: Path):
     assert not (tmp_path / "run").exists()
 
 
+def test_a_jax_dmc_sweep_without_envpool_names_its_extra_before_anything_is_written(
+    tmp_path: Path,
+):
+    code = BLOCK.format(name="envpool") + (
+        "from perlin_rl.cli import main\n"
+        f"sys.exit(main(['sweep', '--config', {str(ROOT / 'experiments' / 'fig8b_dmc.yaml')!r}, "
+        "'--backend', 'jax', '--out', 'out']))"
+    )
+    result = _python(code, cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.splitlines()[-1] == (
+        "perlin-rl sweep: error: the jax engine's DMC tasks needs envpool (not installed): "
+        'pip install "perlin-rl[envpool]"'
+    )
+    assert not (tmp_path / "out").exists()
+
+
 def test_extra_needed_passes_other_import_errors_unchanged():
     with pytest.raises(ModuleNotFoundError) as caught, extra_needed("perlin_rl.sb3", "sb3"):
         import no_such_module  # noqa: F401

@@ -35,7 +35,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
         "tensorboard",
     ),
     "ray": ("ray",),
-    "envpool": ("envpool",),
+    "envpool": ("envpool", "mujoco", "dm_control", "shimmy"),
     "sbx": ("sbx", "jax", "flax", "optax", "tensorflow_probability"),
 }
 """The top-level modules that each extra of pyproject.toml installs itself."""

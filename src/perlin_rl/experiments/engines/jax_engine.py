@@ -19,6 +19,7 @@ import numpy as np
 from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import EvalRecord
+from perlin_rl.extras import require_extra
 
 ENGINE = "jax"
 HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"
@@ -151,6 +152,8 @@ def check_jax_sweep(config: SweepConfig) -> None:
             raise ValueError(
                 f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
             )
+        if jax_gym_id(run.env).startswith("dm_control/"):
+            require_extra("the jax engine's DMC tasks", "envpool")
         allowed = jax_env_kwargs(run.env)
         unknown = sorted(set(config.env_kwargs) - set(allowed))
         if unknown:
