@@ -9,6 +9,8 @@ each difference of means over its standard error (a two-sample z statistic):
   observation entry and of its absolute value (a far finer test than the returns: the returns
   of a sparse task can agree while its bodies move differently).
 
+Run over the suite:
+
     python -m perlin_rl.envs.dmc_law [--tasks cheetah-run,...] [--episodes 100] [--workers 2]
         [--observations]
 """
