@@ -6,6 +6,7 @@ raises `MissingExtraError` with the `pip install "perlin-rl[...]"` line to run.
 
 from __future__ import annotations
 
+import importlib.metadata
 import importlib.util
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -82,6 +83,14 @@ def extra_modules(extra: str) -> tuple[str, ...]:
     """
     included = (EXTRA_MODULES[e] for e in EXTRA_INCLUDES.get(extra, ()))
     return EXTRA_MODULES[extra] + tuple(m for modules in included for m in modules)
+
+
+def installed_version(distribution: str) -> str | None:
+    """Return the installed version of a distribution (e.g. ``"dm-control"``), None if absent."""
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return None
 
 
 def missing_modules(extra: str) -> tuple[str, ...]:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import functools
 import importlib
-import importlib.metadata
 import importlib.util
 import os
 import re
@@ -18,6 +17,8 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TextIO
+
+from perlin_rl.extras import installed_version
 
 GLFW_NO_DISPLAY = r".*The DISPLAY environment variable is missing"
 """glfw's warning when dm_control tries its default GLFW renderer on a machine without X."""
@@ -56,24 +57,18 @@ class _DroppingStream:
 def _import_notices() -> frozenset[str]:
     """Return the notices that gym and gymnasium-robotics print at import, from their sources."""
     texts: set[str] = set()
-    if importlib.util.find_spec("gym_notices") is not None and _installed("gym"):
+    gym = installed_version("gym")
+    if importlib.util.find_spec("gym_notices") is not None and gym is not None:
         from gym_notices.notices import notices
 
-        texts.add(notices.get(importlib.metadata.version("gym"), ""))
-    if importlib.util.find_spec("farama_notifications") and _installed("gymnasium_robotics"):
+        texts.add(notices.get(gym, ""))
+    robotics_version = installed_version("gymnasium_robotics")
+    if importlib.util.find_spec("farama_notifications") and robotics_version is not None:
         from farama_notifications import notifications
 
         robotics = notifications.get("gymnasium_robotics", {})
-        texts.add(robotics.get(importlib.metadata.version("gymnasium_robotics"), ""))
+        texts.add(robotics.get(robotics_version, ""))
     return frozenset(texts - {""})
-
-
-def _installed(distribution: str) -> bool:
-    try:
-        importlib.metadata.version(distribution)
-    except importlib.metadata.PackageNotFoundError:
-        return False
-    return True
 
 
 @contextmanager

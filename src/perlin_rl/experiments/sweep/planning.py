@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import sys
-from importlib import metadata
 from typing import Any
 
 from perlin_rl.experiments.config.documents import config_hash
@@ -15,6 +14,7 @@ from perlin_rl.experiments.config.run_config import RunConfig
 from perlin_rl.experiments.config.sweep_config import SweepConfig
 from perlin_rl.experiments.store.results_store import ResultsStore, utc_now
 from perlin_rl.experiments.store.schema import SCHEMA_KEY, SCHEMA_VERSION
+from perlin_rl.extras import installed_version
 
 # Distributions whose versions a report names (what produced the numbers).
 VERSIONED = (
@@ -42,10 +42,7 @@ def package_versions() -> dict[str, str]:
     """
     versions = {"python": sys.version.split()[0]}
     for name in VERSIONED:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = "not installed"
+        versions[name] = installed_version(name) or "not installed"
     return versions
 
 

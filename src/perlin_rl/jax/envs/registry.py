@@ -9,7 +9,6 @@ from __future__ import annotations
 import inspect
 import os
 from collections.abc import Callable
-from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
 from gymnax.environments.environment import Environment, EnvParams
@@ -17,7 +16,7 @@ from gymnax.environments.environment import Environment, EnvParams
 from perlin_rl.envs.dmc_pool import DM_CONTROL_TASKS, DMC_OBSERVATION_KEYS
 from perlin_rl.envs.mujoco_maze.agents import HOST_AGENTS
 from perlin_rl.envs.mujoco_maze.registration import MUJOCO_MAZE_IDS
-from perlin_rl.extras import extra_needed
+from perlin_rl.extras import extra_needed, installed_version
 
 
 def _mountain_car() -> Environment:
@@ -120,11 +119,8 @@ def make_jax_env(env_id: str, **env_kwargs: Any) -> tuple[Environment, EnvParams
     return env, env.default_params
 
 
-def _version(package: str) -> str:
-    try:
-        return version(package)
-    except PackageNotFoundError:
-        return "(not installed)"
+def _version(distribution: str) -> str:
+    return installed_version(distribution) or "not installed"
 
 
 def physics_of(env_id: str, **env_kwargs: Any) -> str:
