@@ -18,12 +18,12 @@ import pandas as pd
 
 from perlin_rl.experiments.report.stores import (
     StoreSet,
+    generated_line,
     load_against,
     load_stores,
     markdown_table,
 )
 from perlin_rl.experiments.report.tables import Estimate
-from perlin_rl.experiments.store.results_store import utc_now
 from perlin_rl.metrics.statistics import fisher_exact, holm, iqm_ci, mcnemar_exact, solve_rate_ci
 
 FIGURE7_NAME = "figure7.md"
@@ -318,16 +318,10 @@ def write_figure7(
         raise ValueError(f"reps must be > 0, got {reps}")
     stores = load_stores(dirs)
     other = load_against(against, stores)
-    counts = "; ".join(
-        f"`{d}`: " + ", ".join(f"{n} {status}" for status, n in c.items())
-        for d, c in stores.counts.items()
-    )
     lines = [
         "# Figure 7: the mazes, arms paired by seed",
         "",
-        f"Generated {utc_now()} from {counts}."
-        + (f" Against: {', '.join(f'`{d}`' for d in other.dirs)}." if other else "")
-        + (f" {stores.physics_sentence()}" if stores.physics else ""),
+        generated_line(stores, other, with_engines=False),
         "",
         "Per run, the final deterministic evaluation (its last): the policy at the goal in all"
         " of its episodes (the primary criterion of docs/results.md) or in any. Training: the"

@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from perlin_rl.experiments.report.tables import load_results
-from perlin_rl.experiments.store.results_store import ResultsStore
+from perlin_rl.experiments.store.results_store import ResultsStore, utc_now
 
 # A store without the key was written by the SB3 harness (the jax engine writes "jax").
 DEFAULT_ENGINE = "sb3"
@@ -58,6 +58,25 @@ class StoreSet:
         }
         parts = [f"{what} ({envs})" for what, envs in named.items()]
         return f"Physics: {'; '.join(parts)}." if parts else ""
+
+
+def generated_line(stores: StoreSet, against: StoreSet | None, with_engines: bool) -> str:
+    """Return a report's "Generated ..." line: when, and from which stores.
+
+    It names each store's runs by status, then the engine (`with_engines`), the `--against`
+    stores and the physics, where there are some.
+    """
+    counts = "; ".join(
+        f"`{d}`: " + ", ".join(f"{n} {status}" for status, n in c.items())
+        for d, c in stores.counts.items()
+    )
+    engines = f" (engine: {', '.join(stores.engines) or 'none'})" if with_engines else ""
+    line = f"Generated {utc_now()} from {counts}{engines}."
+    if against is not None:
+        line += f" Against: {', '.join(f'`{d}`' for d in against.dirs)}."
+    if stores.physics:
+        line += f" {stores.physics_sentence()}"
+    return line
 
 
 def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:

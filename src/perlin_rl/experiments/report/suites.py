@@ -20,6 +20,7 @@ import pandas as pd
 
 from perlin_rl.experiments.report.stores import (
     StoreSet,
+    generated_line,
     load_against,
     load_stores,
     markdown_table,
@@ -27,7 +28,6 @@ from perlin_rl.experiments.report.stores import (
 from perlin_rl.experiments.report.suites_plot import OVER_SUITES, plot_aggregate
 from perlin_rl.experiments.report.tables import Estimate, final_scores
 from perlin_rl.experiments.report.writer import EXCLUDED_FROM_AGGREGATE, FIGURES_DIR
-from perlin_rl.experiments.store.results_store import utc_now
 from perlin_rl.metrics.statistics import (
     holm,
     iqm,
@@ -370,17 +370,7 @@ def figure9_lines(stores: StoreSet, figures: Path) -> list[str]:
 
 
 def _header(title: str, stores: StoreSet, against: StoreSet | None = None) -> list[str]:
-    counts = "; ".join(
-        f"`{d}`: " + ", ".join(f"{n} {status}" for status, n in c.items())
-        for d, c in stores.counts.items()
-    )
-    engines = ", ".join(stores.engines) or "none"
-    line = f"Generated {utc_now()} from {counts} (engine: {engines})."
-    if against is not None:
-        line += f" Against: {', '.join(f'`{d}`' for d in against.dirs)}."
-    if stores.physics:
-        line += f" {stores.physics_sentence()}"
-    return [f"# {title}", "", line, ""]
+    return [f"# {title}", "", generated_line(stores, against, with_engines=True), ""]
 
 
 def _write(path: Path, lines: list[str]) -> Path:
