@@ -147,13 +147,12 @@ def check_jax_sweep(config: SweepConfig) -> None:
             f"the jax engine trains the suite preset (with algo_kwargs.policy_kwargs.std); "
             f"algo_kwargs {sb3_only} are SB3 arguments; choose the local or ray backend for them"
         )
-    for run in config.runs():
+    runs = config.runs()
+    for run in runs:
         if jax_gym_id(run.env) not in JAX_ENV_IDS:
             raise ValueError(
                 f"env {run.env!r} has no JAX version; choose one of: {', '.join(JAX_ENV_IDS)}"
             )
-        if jax_gym_id(run.env).startswith("dm_control/"):
-            require_extra("the jax engine's DMC tasks", "envpool")
         allowed = jax_env_kwargs(run.env)
         unknown = sorted(set(config.env_kwargs) - set(allowed))
         if unknown:
@@ -166,6 +165,8 @@ def check_jax_sweep(config: SweepConfig) -> None:
                 f"noise {run.noise.kind!r} has no JAX version; choose one of: "
                 f"{', '.join(JAX_EXPLORATIONS)}"
             )
+    if any(jax_gym_id(env).startswith("dm_control/") for env in {run.env for run in runs}):
+        require_extra("the jax engine's DMC tasks", "envpool")
 
 
 def store_meta(config: SweepConfig, ray_address: str | None = None) -> dict[str, str]:
