@@ -17,7 +17,7 @@ def test_the_pool_steps_as_the_gymnasium_envs_across_an_episode_end_and_ends_its
     # Two workers, holding one env and two (a seed repeats, as same-seed lanes of two noises
     # do); the references are the envs SB3 trains on.
     seeds = [21, 22, 21]
-    pool = DmControlPool("finger-spin", seeds, workers=2)
+    pool = DmControlPool("finger-spin", seeds, processes=2)
     references = [make_single_env("dmc/finger-spin", s) for s in seeds]
     first = pool.reset()
     np.testing.assert_array_equal(

@@ -133,14 +133,20 @@ def test_a_vmapped_batch_steps_as_its_lanes_alone() -> None:
     assert not np.allclose(both[:, 0], both[:, 1])
 
 
+DEVICE_0, DEVICE_1 = np.zeros(2, np.int32), np.ones(2, np.int32)
+
+
 def test_a_step_the_host_did_not_expect_is_refused() -> None:
     env = make_jax_env("dmc/cartpole-swingup")[0]
-    env._host_reset(np.zeros((2, 2), np.uint32))
-    env._host_step(np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
+    env._host_reset(DEVICE_0, np.zeros((2, 2), np.uint32))
+    env._host_step(DEVICE_0, np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
     with pytest.raises(RuntimeError, match="got a step out of order"):
-        env._host_step(np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
+        env._host_step(DEVICE_0, np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
     with pytest.raises(RuntimeError, match="a batch of 3 envs for a pool of another size"):
-        env._host_step(np.ones(3, np.int32), np.zeros((3, 1), np.float32))
+        env._host_step(np.zeros(3, np.int32), np.ones(3, np.int32), np.zeros((3, 1), np.float32))
+    # Each device has its own pool: device 1 was never reset.
+    with pytest.raises(RuntimeError, match="stepped before its reset"):
+        env._host_step(DEVICE_1, np.zeros(2, np.int32), np.zeros((2, 1), np.float32))
 
 
 def test_the_committed_dmc_config_passes_the_engines_check() -> None:
@@ -168,10 +174,43 @@ def test_the_pools_build_time_is_counted_once_per_pool() -> None:
 
     size, low, high = dmc_spaces("cartpole-swingup")
     env = HostEnv(make_pool, size, low, high, "dmc/cartpole-swingup")
-    env._host_reset(np.zeros((2, 2), np.uint32))
+    env._host_reset(DEVICE_0, np.zeros((2, 2), np.uint32))
     first = env.build_seconds
-    env._host_reset(np.zeros((2, 2), np.uint32))
+    env._host_reset(DEVICE_0, np.zeros((2, 2), np.uint32))
     assert built == [2] and first > 0 and env.build_seconds == first
     env.fresh()
-    env._host_reset(np.zeros((3, 2), np.uint32))
+    env._host_reset(np.zeros(3, np.int32), np.zeros((3, 2), np.uint32))
     assert built == [2, 3] and env.build_seconds > first
+
+
+_TRAIN_ON_DEVICES = """
+import os, sys
+os.environ["XLA_FLAGS"] = "--xla_force_host_platform_device_count=" + sys.argv[2]
+import numpy as np
+from perlin_rl.jax.ppo.trainer import train_many
+runs = train_many("dmc/cartpole-swingup", ["perlin"], [0, 1], 2048, eval_every=2048,
+                  eval_episodes=1, samples="total")
+np.save(sys.argv[1], np.stack([np.asarray(x) for x in runs.evaluations]))
+"""
+
+
+@pytest.mark.slow
+def test_a_dmc_lane_trains_the_same_on_one_device_and_on_two(tmp_path) -> None:
+    # Each device steps its own lanes' pool, and the host calls keep the program's order: the
+    # evaluation before training is the one-device run's (to summation order: the noisy
+    # episodes' returns differ in the last bit), the rest differs by float reassociation only.
+    # Before both, the initial evaluation's episodes started from another reset.
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    out = {}
+    for devices in ("1", "2"):
+        out[devices] = tmp_path / f"{devices}.npy"
+        command = [sys.executable, "-c", _TRAIN_ON_DEVICES, str(out[devices]), devices]
+        subprocess.run(command, env=env, check=True, timeout=600)
+    one, two = np.load(out["1"]), np.load(out["2"])
+    assert one.shape == two.shape == (11, 1, 2, 2)  # fields, noises, seeds, evaluations
+    np.testing.assert_allclose(two[..., 0], one[..., 0], rtol=1e-6)
+    np.testing.assert_allclose(two, one, rtol=1e-3, atol=1e-3)

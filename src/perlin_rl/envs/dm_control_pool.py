@@ -9,7 +9,6 @@ calls split its rows between the workers alike).
 
 from __future__ import annotations
 
-import os
 from typing import Any
 
 import gymnasium as gym
@@ -98,20 +97,19 @@ class DmControlPool:
 
     :param task: a task of the `dmc` suite
     :param seeds: each env's seed (its reset states are a function of it alone)
-    :param workers: the processes that step the envs (0: one per core; 1: this process)
+    :param processes: the worker processes that step the envs; 0 steps them in this process
     :raises ValueError: a task the suite does not hold
     """
 
-    def __init__(self, task: str, seeds: list[int], workers: int = 0) -> None:
+    def __init__(self, task: str, seeds: list[int], processes: int = 0) -> None:
         check_dmc_task(task)
         self.task = task
         self.n = len(seeds)
         self._seeds = np.asarray(seeds, np.int64)
-        workers = workers or os.cpu_count() or 1
         self._step: Any = (
-            DmControlEnvs(task)
-            if workers == 1
-            else HostWorkers(f"{__name__}:{DmControlEnvs.__name__}", workers, task=task)
+            HostWorkers(f"{__name__}:{DmControlEnvs.__name__}", processes, task=task)
+            if processes
+            else DmControlEnvs(task)
         )
         self._no_actions = np.zeros((self.n, 0))
 

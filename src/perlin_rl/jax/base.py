@@ -17,6 +17,21 @@ from perlin_rl.noise.base import check_int_at_least
 
 LANES_AXIS = "lanes"
 """The axis name under which `perlin_rl.jax.ppo.train_many` vmaps its lanes."""
+DEVICES_AXIS = "devices"
+"""The axis name under which `perlin_rl.jax.ppo.train_many` maps its lanes' shards over the
+local devices (`jax.shard_map`)."""
+
+
+def device_index() -> jax.Array:
+    """Return the index of the device that runs this part of the program, 0 off the devices axis.
+
+    A host callback takes it to find its device's own host state (e.g. a pool of envs), so
+    each device's callbacks run on their own thread without waiting for the other devices.
+    """
+    try:
+        return jax.lax.axis_index(DEVICES_AXIS)
+    except NameError:  # not under train_many's shard_map
+        return jnp.zeros((), jnp.int32)
 
 
 def any_across_lanes(flag: jax.Array) -> jax.Array:

@@ -23,42 +23,22 @@ from perlin_rl.extras import require_extra
 
 ENGINE = "jax"
 HOST_DEVICES_FLAG = "--xla_force_host_platform_device_count"
-COLLECTIVE_TIMEOUT_FLAG = "--xla_cpu_collective_call_terminate_timeout_seconds"
-COLLECTIVE_TIMEOUT_SECONDS = 3600
-"""How long an XLA CPU device waits for the others at a collective, after XLA's 20 s warning,
-before XLA aborts the process. XLA's default, 40 s, killed a 40-lane DMC call whose first host
-step (building 200 envpool envs) took over a minute on a loaded machine."""
 Message = tuple[Any, ...]
 """What the engine's process sends the driver: ("say", line), ("start", run_ids) as a call
 (or the compile before its first call) begins to train them, ("done", run_id, records,
 seconds) or ("error", traceback)."""
 
 
-def with_patient_collectives(flags: str) -> str:
-    """Return XLA_FLAGS with `COLLECTIVE_TIMEOUT_FLAG` at `COLLECTIVE_TIMEOUT_SECONDS` added.
-
-    With several CPU devices, the devices meet at collectives while one of them runs the host
-    envs' step; a slow step must delay the program, not abort it. A timeout already in the
-    flags is kept.
-
-    :param flags: the XLA_FLAGS so far
-    """
-    if COLLECTIVE_TIMEOUT_FLAG in flags:
-        return flags
-    return f"{flags} {COLLECTIVE_TIMEOUT_FLAG}={COLLECTIVE_TIMEOUT_SECONDS}".strip()
-
-
 def one_xla_device_per_core() -> None:
     """Split XLA's CPU into one device per core, which `train_many` shards its lanes over.
 
     Takes effect only before jax is imported (XLA reads its flags once); a device count
-    already in XLA_FLAGS is kept. Also makes the devices patient at collectives
-    (`with_patient_collectives`). GPUs are not affected.
+    already in XLA_FLAGS is kept. GPUs are not affected.
     """
     flags = os.environ.get("XLA_FLAGS", "")
     if HOST_DEVICES_FLAG not in flags:
         flags = f"{flags} {HOST_DEVICES_FLAG}={len(os.sched_getaffinity(0))}"
-    os.environ["XLA_FLAGS"] = with_patient_collectives(flags.strip())
+    os.environ["XLA_FLAGS"] = flags.strip()
 
 
 def _value(x: float) -> float | None:

@@ -19,7 +19,6 @@ from perlin_rl.experiments.engines.jax_engine import (
     Message,
     program_groups,
     train_programs,
-    with_patient_collectives,
 )
 from perlin_rl.experiments.sweep.execution import Outcome
 from perlin_rl.experiments.sweep.jax_backend import ProgramsFn
@@ -66,8 +65,7 @@ def train_call(
     """
     # The worker is fresh (max_calls=1), so jax reads these flags when the programs import it.
     flags = os.environ.get("XLA_FLAGS", "")
-    flags = f"{flags} {HOST_DEVICES_FLAG}={devices}".strip()
-    os.environ["XLA_FLAGS"] = with_patient_collectives(flags)
+    os.environ["XLA_FLAGS"] = f"{flags} {HOST_DEVICES_FLAG}={devices}".strip()
     messages: list[Message] = []
     programs(config, runs, messages.append)
     return messages

@@ -2,14 +2,17 @@
 
 The envs' state is the host pool's, not arrays: each JAX call site (training, evaluation) has
 an env object of its own, and its one callback per step hands the whole vmapped batch (every
-lane's every env, in a fixed order) to the pool, which steps them all in one call. The
-program's data dependencies (each step's actions depend on the previous step's observations)
-order the calls; a step counter per env checks that the host saw every step once, in order.
+lane's every env, in a fixed order) to the pool, which steps them all in one call. Under
+`train_many`'s shard_map each device has a pool of its own lanes' envs, stepped from its own
+thread while the other devices compute. The program's data dependencies (each step's actions
+depend on the previous step's observations) order a device's calls; a step counter per env
+checks that the host saw every step once, in order.
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import threading
 from collections.abc import Callable
 from time import perf_counter
@@ -23,6 +26,8 @@ from gymnax.environments import environment, spaces
 
 from perlin_rl.envs.dm_control_pool import DmControlPool
 from perlin_rl.envs.dmc_pool import DM_CONTROL_TASKS, DMC_EPISODE_STEPS, DmcPool, dmc_spaces
+from perlin_rl.jax.base import device_index
+from perlin_rl.jax.envs.host_physics import device_share
 
 HostPool = Any
 """A batched host simulator with `reset() -> obs` and `step(actions) -> (obs, reward,
@@ -53,8 +58,8 @@ class HostEnvParams(environment.EnvParams):
 class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     """Envs of one task stepped on the host, every lane's at once.
 
-    At the first reset a pool of exactly the batch's envs is built, each env seeded from its
-    reset key, so a lane's numbers do not depend on the lanes beside it; later resets reset
+    At a device's first reset a pool of exactly its batch's envs is built, each env seeded from
+    its reset key, so a lane's numbers do not depend on the lanes beside it; later resets reset
     every env of that pool. `step` ends episodes as gymnasium does under SB3 (the reset
     observation back, the final one in `info["final_observation"]`), so gymnax's own
     auto-reset is not used.
@@ -64,8 +69,8 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     :param action_low: the action box's lower bounds
     :param action_high: the action box's upper bounds
     :param name: the env's id
-    :ivar build_seconds: the seconds spent building pools so far, each with its first reset
-        (inside the program's calls)
+    :ivar build_seconds: the wall seconds spent building pools so far, each with its first
+        reset (inside the program's calls; devices building at once count once)
     """
 
     def __init__(
@@ -82,9 +87,10 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
         self.low = np.asarray(action_low, np.float32)
         self.high = np.asarray(action_high, np.float32)
         self._name = name
-        self._pool: HostPool | None = None
-        self._elapsed: np.ndarray | None = None
+        self._pools: dict[int, HostPool] = {}
+        self._elapsed: dict[int, np.ndarray] = {}
         self._lock = threading.Lock()
+        self._building, self._build_start = 0, 0.0
         self.build_seconds = 0.0
 
     def twin(self) -> HostEnv:
@@ -96,9 +102,10 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
         return self.twin()
 
     def fresh(self) -> None:
-        """Drop the pool, so that the next reset builds one for its batch (a new program call)."""
+        """Drop the pools, so that the next resets build them for their batch (a new call)."""
         with self._lock:
-            self._pool = None
+            self._pools.clear()
+            self._elapsed.clear()
 
     @property
     def default_params(self) -> HostEnvParams:
@@ -107,41 +114,65 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
 
     # -- host side -----------------------------------------------------------------------
 
-    def _host_reset(self, key_data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # A device's calls come from its own thread, one after the other: its pool and step
+    # counters are its own; the lock guards only the dicts that hold them.
+
+    def _host_reset(self, device: np.ndarray, key_data: np.ndarray) -> tuple[np.ndarray, ...]:
+        index = int(np.ravel(device)[0])
         rows = np.asarray(key_data).reshape(-1, np.shape(key_data)[-1])
         with self._lock:
-            if self._pool is None or self._pool.n != len(rows):
-                # Each env's seed is its own key's: a lane's envs whatever lanes run beside it.
-                seeds = [int((int(r[0]) * 2654435761 + int(r[-1])) % 2**31) for r in rows]
-                start = perf_counter()
-                self._pool = self.make_pool(seeds)
+            pool = self._pools.get(index)
+        if pool is None or pool.n != len(rows):
+            # Each env's seed is its own key's: a lane's envs whatever lanes run beside it.
+            seeds = [int((int(r[0]) * 2654435761 + int(r[-1])) % 2**31) for r in rows]
+            self._count_build(+1)
+            try:
+                pool = self.make_pool(seeds)
                 # The first reset is part of the build: dm_control's pool builds its envs then.
-                obs = self._pool.reset()
-                self.build_seconds += perf_counter() - start
-            else:
-                obs = self._pool.reset()
-            self._elapsed = np.zeros(len(rows), np.int64)
+                obs = pool.reset()
+            finally:
+                self._count_build(-1)
+            with self._lock:
+                self._pools[index] = pool
+        else:
+            obs = pool.reset()
+        with self._lock:
+            self._elapsed[index] = np.zeros(len(rows), np.int64)
         lead = np.shape(key_data)[:-1]
         return obs.reshape(*lead, -1).astype(np.float32), np.zeros(lead, np.int32)
 
-    def _host_step(self, time: np.ndarray, action: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _count_build(self, change: int) -> None:
+        # The wall time during which some device builds its pool.
+        with self._lock:
+            if self._building == 0:
+                self._build_start = perf_counter()
+            self._building += change
+            if self._building == 0:
+                self.build_seconds += perf_counter() - self._build_start
+
+    def _host_step(
+        self, device: np.ndarray, time: np.ndarray, action: np.ndarray
+    ) -> tuple[np.ndarray, ...]:
+        index = int(np.ravel(device)[0])
         lead = np.shape(time)
         flat_time = np.asarray(time).reshape(-1)
         with self._lock:
-            if self._pool is None or self._elapsed is None or self._pool.n != len(flat_time):
-                raise RuntimeError(
-                    f"host env {self._name} stepped before its reset, or with a batch of "
-                    f"{len(flat_time)} envs for a pool of another size"
-                )
-            if not np.array_equal(flat_time, self._elapsed):
-                raise RuntimeError(
-                    f"host env {self._name} got a step out of order (the program's steps and "
-                    "the host's disagree): a callback was repeated or reordered"
-                )
-            actions = np.asarray(action, np.float64).reshape(len(flat_time), -1)
-            obs, reward, terminated, truncated, final = self._pool.step(actions)
-            done = terminated | truncated
-            self._elapsed = np.where(done, 0, self._elapsed + 1)
+            pool, elapsed = self._pools.get(index), self._elapsed.get(index)
+        if pool is None or elapsed is None or pool.n != len(flat_time):
+            raise RuntimeError(
+                f"host env {self._name} stepped before its reset, or with a batch of "
+                f"{len(flat_time)} envs for a pool of another size"
+            )
+        if not np.array_equal(flat_time, elapsed):
+            raise RuntimeError(
+                f"host env {self._name} got a step out of order (the program's steps and "
+                "the host's disagree): a callback was repeated or reordered"
+            )
+        actions = np.asarray(action, np.float64).reshape(len(flat_time), -1)
+        obs, reward, terminated, truncated, final = pool.step(actions)
+        done = terminated | truncated
+        with self._lock:
+            self._elapsed[index] = np.where(done, 0, elapsed + 1)
         out = (
             obs.reshape(*lead, -1).astype(np.float32),
             reward.reshape(lead).astype(np.float32),
@@ -166,7 +197,11 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
             jax.ShapeDtypeStruct((), jnp.int32),
         )
         obs, time = jax.pure_callback(
-            self._host_reset, result, jax.random.key_data(key), vmap_method="broadcast_all"
+            self._host_reset,
+            result,
+            device_index(),
+            jax.random.key_data(key),
+            vmap_method="broadcast_all",
         )
         return obs, HostEnvState(time=time)
 
@@ -191,7 +226,12 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
         )
         executed = jnp.clip(action, self.low, self.high)
         obs, reward, terminated, truncated, final = jax.pure_callback(
-            self._host_step, result, state.time, executed, vmap_method="broadcast_all"
+            self._host_step,
+            result,
+            device_index(),
+            state.time,
+            executed,
+            vmap_method="broadcast_all",
         )
         done = terminated | truncated
         state = HostEnvState(time=jnp.where(done, 0, state.time + 1))
@@ -233,11 +273,25 @@ def dmc_host_env(task: str, threads: int = 0) -> HostEnv:
     (`DM_CONTROL_TASKS`).
 
     :param task: the suite's task name, e.g. ``"cheetah-run"``
-    :param threads: envpool's threads, or dm_control's worker processes (0: one per core)
+    :param threads: each device's pool's envpool threads, or dm_control's worker processes;
+        0: the device's share of the cores (`device_share`), in worker processes for
+        dm_control (whose step holds the GIL)
     """
     size, low, high = dmc_spaces(task)
     if task in DM_CONTROL_TASKS:
-        make_pool = functools.partial(DmControlPool, task, workers=threads)
+        make_pool = functools.partial(_dm_control_pool, task, threads)
     else:
-        make_pool = functools.partial(DmcPool, task, threads=threads)
+        make_pool = functools.partial(_envpool_pool, task, threads)
     return HostEnv(make_pool, size, low, high, f"dmc/{task}")
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0))
+
+
+def _envpool_pool(task: str, threads: int, seeds: list[int]) -> DmcPool:
+    return DmcPool(task, seeds, threads=threads or device_share(_cores()))
+
+
+def _dm_control_pool(task: str, workers: int, seeds: list[int]) -> DmControlPool:
+    return DmControlPool(task, seeds, processes=workers or device_share(_cores()))

@@ -3,6 +3,8 @@
 A JAX env holds MuJoCo's whole integration state per env (qpos, qvel and the solver's warm
 start) as arrays; one callback steps every env of every lane in one call on the host, so a
 gymnasium env's physics, contacts included, runs inside a vmapped, scanned, jitted program.
+Under `train_many`'s shard_map each device calls with its own lanes, to a host function of its
+own, so one device's host step runs while another device computes its policy.
 """
 
 from __future__ import annotations
@@ -14,36 +16,56 @@ from typing import Any
 import jax
 import numpy as np
 
+from perlin_rl.jax.base import device_index
+
+HostFunction = Callable[..., tuple[np.ndarray, ...]]
+"""Numpy arrays whose first axis is the batch in, arrays with the same rows out."""
+
+
+def device_share(workers: int) -> int:
+    """Return one local device's part of `workers` host processes (at least 1).
+
+    Each device steps its own lanes' envs in processes of its own, so the processes of all
+    devices together are about `workers`.
+
+    :param workers: the host processes of the whole program (e.g. one per core)
+    """
+    return max(1, workers // jax.local_device_count())
+
 
 def host_call(
-    fn: Callable[..., tuple[np.ndarray, ...]],
+    host_function: Callable[[int], HostFunction],
     results: tuple[jax.ShapeDtypeStruct, ...],
     *args: jax.Array,
 ) -> Any:
-    """Call the host function `fn` from inside a JAX program, a whole vmapped batch at once.
+    """Call a host function from inside a JAX program, a device's whole vmapped batch at once.
 
-    `fn` takes and returns numpy arrays whose first axis is the batch: under `vmap` (any
-    nesting, e.g. lanes x envs) it receives every lane's and env's arguments flattened into one
-    batch (`vmap_method="broadcast_all"`), so a step of all envs is one call.
+    The function takes and returns numpy arrays whose first axis is the batch: under `vmap`
+    (any nesting, e.g. lanes x envs) it receives every lane's and env's arguments flattened
+    into one batch (`vmap_method="broadcast_all"`), so a step of all envs is one call. Each
+    device calls its own function, `host_function(device)`.
 
-    :param fn: the host function, float64 arrays (bool ones stay bool) in, arrays out
+    :param host_function: the host function of a device index; float64 arrays (bool ones stay
+        bool) in, arrays out
     :param results: the shape and dtype of each result for one env
     :param args: the arguments for one env (or a vmapped batch of them)
     :return: the results, in the declared dtypes
     """
     ndims = tuple(np.ndim(a) for a in args)
     return jax.pure_callback(
-        functools.partial(_batched, fn, results, ndims),
+        functools.partial(_batched, host_function, results, ndims),
         results,
+        device_index(),
         *args,
         vmap_method="broadcast_all",
     )
 
 
 def _batched(
-    fn: Callable[..., tuple[np.ndarray, ...]],
+    host_function: Callable[[int], HostFunction],
     results: tuple[jax.ShapeDtypeStruct, ...],
     ndims: tuple[int, ...],
+    device: np.ndarray,
     *arrays: np.ndarray,
 ) -> tuple[np.ndarray, ...]:
     # The results get their declared dtypes, not the inputs': jax.enable_x64 is a thread-local
@@ -54,7 +76,7 @@ def _batched(
     for a in map(np.asarray, arrays):
         a = a.reshape(-1, *a.shape[n_batch:])
         flat.append(a if a.dtype == bool else a.astype(np.float64))
-    out = fn(*flat)
+    out = host_function(int(np.ravel(device)[0]))(*flat)
     return tuple(
         np.asarray(x).reshape(tuple(lead) + tuple(spec.shape)).astype(spec.dtype)
         for x, spec in zip(out, results, strict=True)

@@ -21,7 +21,7 @@ from perlin_rl.envs.host_workers import HostWorkers
 from perlin_rl.envs.mujoco_maze.batch import MazeEnvBatch
 from perlin_rl.envs.mujoco_maze.env import RESET_NOISE
 from perlin_rl.envs.mujoco_maze.registration import MAX_EPISODE_STEPS
-from perlin_rl.jax.envs.host_physics import host_call
+from perlin_rl.jax.envs.host_physics import device_share, host_call
 
 
 @struct.dataclass
@@ -104,7 +104,7 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
             jax.ShapeDtypeStruct((), jnp.bool_),
         )
         qpos, qvel, warm, obs, reward, terminated, success = host_call(
-            maze_batch(self.env_id, self.contacts, self.host_workers),
+            functools.partial(maze_batch, self.env_id, self.contacts, self.host_workers),
             shapes,
             state.qpos,
             state.qvel,
@@ -179,9 +179,16 @@ class MujocoMazeHost(environment.Environment[MazeHostState, MazeHostParams]):
 
 
 @functools.cache
-def maze_batch(env_id: str, contacts: bool, workers: int) -> Any:
-    """Return the host step of a maze id: in this process, or over `workers` processes."""
+def maze_batch(env_id: str, contacts: bool, workers: int, device: int) -> Any:
+    """Return a device's host step of a maze id: in this process, or in worker processes.
+
+    :param env_id: the gymnasium id
+    :param contacts: MuJoCo's contacts
+    :param workers: the host processes of the whole program (each device has its share of
+        them, `device_share`); 1 steps in this process
+    :param device: the index of the calling device
+    """
     if workers <= 1:
         return MazeEnvBatch(env_id, contacts=contacts)
     factory = f"{MazeEnvBatch.__module__}:{MazeEnvBatch.__name__}"
-    return HostWorkers(factory, workers, env_id=env_id, contacts=contacts)
+    return HostWorkers(factory, device_share(workers), env_id=env_id, contacts=contacts)

@@ -36,7 +36,7 @@ from perlin_rl.envs.mujoco_maze.corners import CELL_SIZE, corner_task
 from perlin_rl.envs.mujoco_maze.env import RESET_NOISE, RESTITUTION
 from perlin_rl.envs.mujoco_maze.structure import xy_limits
 from perlin_rl.envs.registration import MAZE_MAX_EPISODE_STEPS
-from perlin_rl.jax.envs.host_physics import host_call
+from perlin_rl.jax.envs.host_physics import device_share, host_call
 from perlin_rl.jax.envs.point_collision import make_walls, resolve
 
 
@@ -72,14 +72,19 @@ class PointMazeParams(environment.EnvParams):
 
 
 @functools.cache
-def point_physics(workers: int) -> Callable[..., tuple[np.ndarray, ...]]:
-    """Return the host step of the v1 mazes: in this process, or over `workers` processes.
+def point_physics(workers: int, device: int) -> Callable[..., tuple[np.ndarray, ...]]:
+    """Return a device's host step of the v1 mazes: in this process, or in worker processes.
 
-    One per process and worker count, shared by every env (and every lane).
+    One per process, worker count and device, shared by every env (and every lane) of that
+    device; with `workers` > 1 the device has its share of them (`device_share`).
+
+    :param workers: the host processes of the whole program; 1 steps in this process
+    :param device: the index of the calling device
     """
     if workers <= 1:
         return PointBatch()
-    return HostWorkers(f"{PointBatch.__module__}:{PointBatch.__name__}", workers)
+    factory = f"{PointBatch.__module__}:{PointBatch.__name__}"
+    return HostWorkers(factory, device_share(workers))
 
 
 @functools.cache
@@ -215,7 +220,7 @@ class PointMaze(environment.Environment[PointMazeState, PointMazeParams]):
         if self.contacts:
             shape = jax.ShapeDtypeStruct(state.qpos.shape, state.qpos.dtype)
             qpos, qvel, warm = host_call(
-                point_physics(self.host_workers),
+                functools.partial(point_physics, self.host_workers),
                 (shape, shape, shape),
                 state.qpos,
                 state.qvel,

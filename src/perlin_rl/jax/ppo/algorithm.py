@@ -8,6 +8,7 @@ loss, VecNormalize, and the bootstrap of truncated episodes from their final obs
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import jax
@@ -168,7 +169,31 @@ class NoisyPPO(PPO):
             norm=norm,
             last_obs=normalize_obs(norm, ts.last_obs, self.norm_obs),
         )
-        return self.train(train_state=ts)
+        return self.train_in_order(ts)
+
+    def train_in_order(self, ts: Any) -> tuple[Any, Any]:
+        """Train from `ts` as rejax's `train` does, each evaluation ending before training goes on.
+
+        An evaluation's result feeds nothing after it, so XLA may schedule its rollout out of
+        program order: a later evaluation's reset before an earlier one's steps. A host env
+        keeps its envs' state on the host, so its episodes would then start from a reset the
+        policy did not see. `jax.lax.optimization_barrier` makes the train state that goes on
+        wait for each evaluation, which keeps the host calls in program order.
+
+        :param ts: the initial train state
+        :return: the final train state and the stacked evaluations (one at step 0)
+        """
+        iterations = math.ceil(self.eval_freq / (self.num_envs * self.num_steps))
+
+        def eval_iteration(ts: Any, _: None) -> tuple[Any, Any]:
+            ts = jax.lax.fori_loop(0, iterations, lambda _, t: self.train_iteration(t), ts)
+            return jax.lax.optimization_barrier((ts, self.eval_callback(self, ts, ts.rng)))
+
+        ts, initial = jax.lax.optimization_barrier((ts, self.eval_callback(self, ts, ts.rng)))
+        evaluations = math.ceil(self.total_timesteps / self.eval_freq)
+        ts, evaluation = jax.lax.scan(eval_iteration, ts, None, evaluations)
+        stacked = jax.tree.map(lambda i, e: jnp.concatenate([i[None], e]), initial, evaluation)
+        return ts, stacked
 
     def policy(self, actor_params: Any, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
         """Return the Gaussian policy's mean and log std at `obs` (what the loss needs).

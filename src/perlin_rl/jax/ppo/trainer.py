@@ -14,7 +14,7 @@ from typing import Any
 
 import jax
 import numpy as np
-from jax.sharding import Mesh, NamedSharding, PartitionSpec
+from jax.sharding import Mesh, PartitionSpec
 
 from perlin_rl.envs.presets import (
     DEFAULT_SAMPLE_READING,
@@ -24,7 +24,7 @@ from perlin_rl.envs.presets import (
     table,
 )
 from perlin_rl.envs.suites import actions_are
-from perlin_rl.jax.base import LANES_AXIS
+from perlin_rl.jax.base import DEVICES_AXIS, LANES_AXIS
 from perlin_rl.jax.envs import make_jax_env
 from perlin_rl.jax.envs.host_env import HostEnv
 from perlin_rl.jax.ppo.algorithm import NoisyPPO
@@ -241,6 +241,28 @@ def lane_width(n_noises: int, n_lanes: int, max_lanes: int) -> int:
     return width
 
 
+def lanes_program(lane: Callable[..., Any], devices: Sequence[jax.Device]) -> Any:
+    """Return the jitted program of many lanes: `lane` vmapped, its lanes split over `devices`.
+
+    Each device trains its shard of the lanes on its own (`jax.shard_map`, no collective
+    between the devices): its host envs' steps run from its own thread while the other
+    devices compute, and a slow host step on one device never holds up another.
+
+    :param lane: one lane's function of per-lane arrays
+    :param devices: the devices; the lanes' axis must be a multiple of their number
+    """
+    shards = PartitionSpec(DEVICES_AXIS)
+    return jax.jit(
+        jax.shard_map(
+            jax.vmap(lane, axis_name=LANES_AXIS),
+            mesh=Mesh(np.array(devices), (DEVICES_AXIS,)),
+            in_specs=shards,
+            out_specs=shards,
+            check_vma=False,  # every value is per-device: nothing is replicated to check
+        )
+    )
+
+
 def check_seeds(seeds: object) -> tuple[int, ...]:
     """Return `seeds` as a tuple of ints if it is a non-empty sequence of integers >= 0.
 
@@ -272,7 +294,8 @@ def train_many(
     the local devices (`jax.local_devices()`): several GPUs, or on CPU one device per core
     when XLA_FLAGS holds `--xla_force_host_platform_device_count=<cores>` before jax starts
     (XLA's CPU runtime otherwise runs one device, about 1.3 of 2 cores here); a call is padded
-    to a multiple of the devices.
+    to a multiple of the devices. Each device trains its shard of lanes on its own
+    (`jax.shard_map`), with host envs of its own stepped from its thread.
 
     :param env_id: an id of `perlin_rl.jax.envs.JAX_ENV_IDS`
     :param noises: noise kinds (see `perlin_rl.jax.JAX_NOISE_KINDS`), or only gsde ones:
@@ -307,12 +330,7 @@ def train_many(
         return algo.train_lane(jax.random.wrap_key_data(key_data), noise_index)[1]
 
     start = time.perf_counter()
-    over_devices = NamedSharding(Mesh(np.array(devices), ("devices",)), PartitionSpec("devices"))
-    program = jax.jit(
-        jax.vmap(lane, axis_name=LANES_AXIS),
-        in_shardings=(over_devices, over_devices),
-        out_shardings=over_devices,
-    )
+    program = lanes_program(lane, devices)
     compiled = program.lower(padded(keys[:width]), padded(index[:width])).compile()
     compiled_at, cpu = time.perf_counter(), time.process_time()
     if on_compiled is not None:
