@@ -12,7 +12,6 @@ checks that the host saw every step once, in order.
 from __future__ import annotations
 
 import functools
-import os
 import threading
 from collections.abc import Callable
 from time import perf_counter
@@ -27,7 +26,7 @@ from gymnax.environments import environment, spaces
 from perlin_rl.envs.dm_control_pool import DmControlPool
 from perlin_rl.envs.dmc_pool import DM_CONTROL_TASKS, DMC_EPISODE_STEPS, DmcPool, dmc_spaces
 from perlin_rl.jax.base import device_index
-from perlin_rl.jax.envs.host_physics import device_share
+from perlin_rl.jax.envs.host_physics import calling_device, device_share
 
 HostPool = Any
 """A batched host simulator with `reset() -> obs` and `step(actions) -> (obs, reward,
@@ -118,7 +117,7 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     # counters are its own; the lock guards only the dicts that hold them.
 
     def _host_reset(self, device: np.ndarray, key_data: np.ndarray) -> tuple[np.ndarray, ...]:
-        index = int(np.ravel(device)[0])
+        index = calling_device(device)
         rows = np.asarray(key_data).reshape(-1, np.shape(key_data)[-1])
         with self._lock:
             pool = self._pools.get(index)
@@ -153,7 +152,7 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     def _host_step(
         self, device: np.ndarray, time: np.ndarray, action: np.ndarray
     ) -> tuple[np.ndarray, ...]:
-        index = int(np.ravel(device)[0])
+        index = calling_device(device)
         lead = np.shape(time)
         flat_time = np.asarray(time).reshape(-1)
         with self._lock:
@@ -285,13 +284,9 @@ def dmc_host_env(task: str, threads: int = 0) -> HostEnv:
     return HostEnv(make_pool, size, low, high, f"dmc/{task}")
 
 
-def _cores() -> int:
-    return len(os.sched_getaffinity(0))
-
-
 def _envpool_pool(task: str, threads: int, seeds: list[int]) -> DmcPool:
-    return DmcPool(task, seeds, threads=threads or device_share(_cores()))
+    return DmcPool(task, seeds, threads=threads or device_share())
 
 
 def _dm_control_pool(task: str, workers: int, seeds: list[int]) -> DmControlPool:
-    return DmControlPool(task, seeds, processes=workers or device_share(_cores()))
+    return DmControlPool(task, seeds, processes=workers or device_share())

@@ -10,6 +10,7 @@ own, so one device's host step runs while another device computes its policy.
 from __future__ import annotations
 
 import functools
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -22,15 +23,26 @@ HostFunction = Callable[..., tuple[np.ndarray, ...]]
 """Numpy arrays whose first axis is the batch in, arrays with the same rows out."""
 
 
-def device_share(workers: int) -> int:
+def device_share(workers: int | None = None) -> int:
     """Return one local device's part of `workers` host processes (at least 1).
 
     Each device steps its own lanes' envs in processes of its own, so the processes of all
     devices together are about `workers`.
 
-    :param workers: the host processes of the whole program (e.g. one per core)
+    :param workers: the host processes of the whole program; None: one per core this process
+        may run on (as `one_xla_device_per_core` counts them)
     """
+    if workers is None:
+        workers = len(os.sched_getaffinity(0))
     return max(1, workers // jax.local_device_count())
+
+
+def calling_device(device: np.ndarray) -> int:
+    """Return the index of the device that made a host call, from its `device_index` argument.
+
+    :param device: the callback's `device_index()` argument, broadcast over the call's batch
+    """
+    return int(np.ravel(device)[0])
 
 
 def host_call(
@@ -76,7 +88,7 @@ def _batched(
     for a in map(np.asarray, arrays):
         a = a.reshape(-1, *a.shape[n_batch:])
         flat.append(a if a.dtype == bool else a.astype(np.float64))
-    out = host_function(int(np.ravel(device)[0]))(*flat)
+    out = host_function(calling_device(device))(*flat)
     return tuple(
         np.asarray(x).reshape(tuple(lead) + tuple(spec.shape)).astype(spec.dtype)
         for x, spec in zip(out, results, strict=True)
