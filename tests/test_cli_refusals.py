@@ -181,3 +181,10 @@ def test_an_empty_out_is_refused(tmp_path, capsys, command, monkeypatch):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out is empty; give a directory" in err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("place", PLACES)
+def test_an_only_env_outside_the_sweep_exits_2(tmp_path, capsys, place):
+    out = _place(tmp_path, place)
+    err = _refused([*WRITERS["sweep"], "--only-env", "Pendulum-v1"], out, capsys)
+    assert f"--only-env 'Pendulum-v1' is not an env of this sweep; its envs: {MC}" in err

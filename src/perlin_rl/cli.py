@@ -192,6 +192,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
             workers=args.workers,
             ray_address=args.ray_address,
             retry_failed=args.retry_failed,
+            only_envs=args.only_env,
         )
     except sqlite3.Error as error:
         return _store_failed(args.command, error)
@@ -229,6 +230,15 @@ def _add_sweep(subparsers: argparse._SubParsersAction) -> None:
         "--retry-failed",
         action="store_true",
         help="also rerun the runs that failed (every backend)",
+    )
+    parser.add_argument(
+        "--only-env",
+        action="extend",
+        nargs="+",
+        metavar="ENV",
+        help="run only these envs of the sweep now (e.g. a suite's cheap tasks first); the "
+        "store keeps the whole grid, a later command without the flag runs the rest, and the "
+        "exit status is 1 while runs are left to do",
     )
     parser.add_argument("--out", required=True, help="output dir")
     parser.set_defaults(func=_run_sweep)

@@ -138,6 +138,37 @@ def test_bad_backend_arguments_touch_nothing(tmp_path, kwargs, message):
     assert not (tmp_path / "out").exists()
 
 
+def test_only_env_runs_one_env_of_the_grid_and_a_later_sweep_runs_the_rest(tmp_path, capsys):
+    config = sweep_config(envs=["MountainCarContinuous-v0", "Pendulum-v1"], seeds=1)
+    only = ["Pendulum-v1"]
+    first = run_sweep(config, tmp_path, workers=1, run_fn=sweep_fakes.fake_run, only_envs=only)
+    assert (first.total, first.complete, first.pending) == (4, 2, 2)
+    assert (
+        capsys.readouterr()
+        .out.splitlines()[0]
+        .endswith("0 complete, 4 to run, of which 2 here (--only-env), 2 left")
+    )
+    with ResultsStore.in_dir(tmp_path) as store:
+        done = {row["run_id"] for row in store.runs() if row["status"] == "complete"}
+    assert done == {run.run_id for run in config.runs() if run.env == "Pendulum-v1"}
+    rest = run_sweep(config, tmp_path, workers=1, run_fn=sweep_fakes.fake_run)
+    assert (rest.complete, rest.pending) == (4, 0)
+    assert as_sorted(stored_records(tmp_path)) == expected(config)
+
+
+@pytest.mark.parametrize(
+    ("only", "message"),
+    [
+        (["Pendulum-v1"], "--only-env 'Pendulum-v1' is not an env of this sweep; its envs: Mou"),
+        ([], "--only-env names no env; this sweep's envs: MountainCarContinuous-v0"),
+    ],
+)
+def test_only_env_outside_the_sweep_is_refused_before_anything_is_written(tmp_path, only, message):
+    with pytest.raises(ValueError, match=message):
+        run_sweep(sweep_config(), tmp_path / "out", run_fn=sweep_fakes.fake_run, only_envs=only)
+    assert not (tmp_path / "out").exists()
+
+
 def test_plan_returns_interrupted_runs_and_failed_ones_on_request(tmp_path):
     config = sweep_config()
     with ResultsStore.in_dir(tmp_path) as store:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import fcntl
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
@@ -50,6 +50,7 @@ def run_sweep(
     ray_address: str | None = None,
     retry_failed: bool = False,
     run_fn: RunFn = run_training,
+    only_envs: Sequence[str] | None = None,
 ) -> SweepSummary:
     """Run (or resume) a sweep into an output dir.
 
@@ -63,12 +64,16 @@ def run_sweep(
         None = a local Ray (ray), this machine (jax)
     :param retry_failed: rerun the runs that failed before
     :param run_fn: the function that trains one run (a module-level function; local and ray)
+    :param only_envs: run only these envs' runs of the sweep; the store still plans the whole
+        grid, so a later command without them runs the rest (None = every env)
     :return: what the store holds afterwards
-    :raises ValueError: on bad arguments (an option the backend does not take), a sweep the
-        backend cannot run, or a store made by another sweep config or engine
+    :raises ValueError: on bad arguments (an option the backend does not take, an env of
+        only_envs that is not the sweep's), a sweep the backend cannot run, or a store made by
+        another sweep config or engine
     """
     # Every check that needs no store runs before the output dir is created.
     check_backend(backend, config, workers, ray_address, retry_failed)
+    _check_only_envs(config, only_envs)
     rows = planned_rows(config)
     with left_as_found(out) as found:
         out = output_dir(out)
@@ -78,12 +83,32 @@ def run_sweep(
             if backend == JAX_ENGINE:
                 store.set_meta(jax_store_meta(config, ray_address))
             total = len(store.runs())
-            print(_grid_line(config, store.counts()["complete"], len(todo)), flush=True)
+            line = _grid_line(config, store.counts()["complete"], len(todo))
+            if only_envs is not None:
+                wanted = set(only_envs)
+                left = len(todo)
+                todo = [run for run in todo if run.env in wanted]
+                line += f", of which {len(todo)} here (--only-env), {left - len(todo)} left"
+            print(line, flush=True)
             found.keep()
             if not todo:
                 return summarize(store, total, {}, interrupted=False)
             runner = make_backend(backend, config, workers, run_fn, out, ray_address)
             return drive(store, todo, runner, total)
+
+
+def _check_only_envs(config: SweepConfig, only_envs: Sequence[str] | None) -> None:
+    # A typo would otherwise run nothing and say nothing.
+    if only_envs is None:
+        return
+    envs = config.all_envs()
+    strangers = [env for env in only_envs if env not in envs]
+    if strangers:
+        raise ValueError(
+            f"--only-env {strangers[0]!r} is not an env of this sweep; its envs: {', '.join(envs)}"
+        )
+    if not only_envs:
+        raise ValueError(f"--only-env names no env; this sweep's envs: {', '.join(envs)}")
 
 
 def _check_engine(store: ResultsStore, out: Path, backend: str) -> None:
