@@ -151,8 +151,12 @@ def drive(
     with progress or nullcontext(), stop or nullcontext():
         task = None
         if progress is not None:
+            # The bar ends where this invocation can get to, so that its ETA is this command's:
+            # failed runs without --retry-failed and runs left out by --only-env stay outside.
             done = store.counts()["complete"]
-            task = progress.add_task("runs", total=total, completed=done, running=0, failed=0)
+            task = progress.add_task(
+                "runs", total=done + len(todo), completed=done, running=0, failed=0
+            )
         try:
             while queue or backend.active():
                 if stop is not None and stop.requested:
