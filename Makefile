@@ -18,11 +18,15 @@ $(STAMP): requirements.lock pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/perlin-rl demo
 
+# Test files run in parallel, each whole on one worker (its module fixtures compile once).
+TEST_WORKERS ?= 2
+PYTEST := $(PY) -m pytest --numprocesses $(TEST_WORKERS) --dist loadfile
+
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PYTEST)
 
 test-fast: $(STAMP)
-	$(PY) -m pytest -m "not slow"
+	$(PYTEST) -m "not slow"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

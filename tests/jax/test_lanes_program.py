@@ -29,13 +29,23 @@ def test_the_devices_never_wait_for_each_other(report: dict) -> None:
     assert report["collectives"] == []
 
 
-def test_each_device_steps_its_own_lanes_from_its_own_thread(report: dict) -> None:
+def test_each_device_steps_its_own_lanes_one_step_after_the_other(report: dict) -> None:
+    # Which XLA thread serves a device is the runtime's choice (on a busy 2-core machine one
+    # thread has served both devices in turn); what the host side relies on is that each
+    # device calls with its own lanes only, one step after the other.
+    def second_entries(x: float) -> list[float]:
+        steps = []
+        for _ in range(3):
+            steps.append(x)
+            x = math.tanh(1.5 * x)
+        return steps
+
     calls = report["calls"]
-    assert sorted(device for device, _, _ in calls) == [0, 0, 0, 1, 1, 1]
-    threads = {device: {thread for d, thread, _ in calls if d == device} for device in (0, 1)}
-    assert len(threads[0]) == 1 and len(threads[1]) == 1 and threads[0] != threads[1]
-    first = {device: rows for device, _, rows in reversed(calls)}  # each device's first call
-    assert first[0] == pytest.approx([0.0, 0.1]) and first[1] == pytest.approx([0.2, 0.3])
+    by_device = {device: [rows for d, rows in calls if d == device] for device in (0, 1)}
+    for device, lanes in ((0, (0.0, 0.1)), (1, (0.2, 0.3))):
+        want = [list(rows) for rows in zip(*(second_entries(x) for x in lanes), strict=True)]
+        np.testing.assert_allclose(by_device[device], want, rtol=1e-6, err_msg=str(device))
+    assert len(calls) == 6
 
 
 def test_the_lanes_results_are_the_host_steps(report: dict) -> None:

@@ -1,7 +1,7 @@
 """`lanes_program` on two XLA CPU devices, with a host step per device: prints a JSON report.
 
 Run as `python two_device_lanes.py` (it sets XLA's flags before jax starts): the compiled
-program's collective ops, each host call's device and thread and rows, and the result.
+program's collective ops, each host call's device and rows, and the result.
 """
 
 from __future__ import annotations
@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import threading
 from collections.abc import Callable
 
 os.environ["XLA_FLAGS"] = "--xla_force_host_platform_device_count=2"
@@ -22,15 +21,15 @@ from perlin_rl.jax.base import any_across_lanes
 from perlin_rl.jax.envs.host_physics import host_call
 from perlin_rl.jax.ppo.trainer import lanes_program
 
-calls: list[tuple[int, int, list[float]]] = []
-"""Each host call: the device it served, the calling thread, the rows' second entries."""
+calls: list[tuple[int, list[float]]] = []
+"""Each host call: the device it served and the rows' second entries."""
 
 
 def host_step(device: int) -> Callable[[np.ndarray], tuple[np.ndarray]]:
-    """Return the device's host step: halve the rows, and log who called with which rows."""
+    """Return the device's host step: halve the rows, and log which device called with which."""
 
     def step(x: np.ndarray) -> tuple[np.ndarray]:
-        calls.append((device, threading.get_ident(), x[:, 1].tolist()))
+        calls.append((device, x[:, 1].tolist()))
         return (x * 0.5,)
 
     return step

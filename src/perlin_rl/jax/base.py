@@ -26,7 +26,7 @@ def device_index() -> jax.Array:
     """Return the index of the device that runs this part of the program, 0 off the devices axis.
 
     A host callback takes it to find its device's own host state (e.g. a pool of envs), so
-    each device's callbacks run on their own thread without waiting for the other devices.
+    each device's callbacks step its own state without waiting for the other devices.
     """
     try:
         return jax.lax.axis_index(DEVICES_AXIS)

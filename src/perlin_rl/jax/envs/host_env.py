@@ -113,8 +113,8 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
 
     # -- host side -----------------------------------------------------------------------
 
-    # A device's calls come from its own thread, one after the other: its pool and step
-    # counters are its own; the lock guards only the dicts that hold them.
+    # A device's calls come one after the other (from whichever XLA thread serves it): its
+    # pool and step counters are its own; the lock guards only the dicts that hold them.
 
     def _host_reset(self, device: np.ndarray, key_data: np.ndarray) -> tuple[np.ndarray, ...]:
         index = calling_device(device)

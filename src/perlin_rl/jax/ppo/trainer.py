@@ -245,8 +245,8 @@ def lanes_program(lane: Callable[..., Any], devices: Sequence[jax.Device]) -> An
     """Return the jitted program of many lanes: `lane` vmapped, its lanes split over `devices`.
 
     Each device trains its shard of the lanes on its own (`jax.shard_map`, no collective
-    between the devices): its host envs' steps run from its own thread while the other
-    devices compute, and a slow host step on one device never holds up another.
+    between the devices): its host envs' steps can run while the other devices compute,
+    and a slow host step on one device never holds up another.
 
     :param lane: one lane's function of per-lane arrays
     :param devices: the devices; the lanes' axis must be a multiple of their number
