@@ -40,6 +40,7 @@ bench: $(STAMP)
 	$(PY) bench/noise.py
 	$(PY) bench/training_overhead.py
 	$(PY) bench/envs.py
+	$(PY) bench/finger_steps.py
 	$(PY) bench/imports.py
 
 docs: $(STAMP)

@@ -4,7 +4,8 @@ The jax engine steps a DMC task here when envpool's port does not follow dm_cont
 (`DM_CONTROL_TASKS`): these are the gymnasium envs SB3 trains on (`make_single_env`), with
 MuJoCo's Python bindings, so the task has the same physics in both engines. The envs live in
 worker processes (`perlin_rl.envs.host_workers`), each holding the envs of its rows (a pool's
-calls split its rows between the workers alike).
+calls split its rows between the workers alike). The finger tasks' steps skip the gymnasium
+and dm_env layers (`perlin_rl.envs.finger_steps`), with the same numbers.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 from perlin_rl.envs.dmc_pool import check_dmc_task
+from perlin_rl.envs.finger_steps import FINGER_TASKS, FingerSteps
 from perlin_rl.envs.host_workers import HostWorkers
 
 
@@ -33,6 +35,7 @@ class DmControlEnvs:
         check_dmc_task(task)
         self.task = task
         self._envs: list[gym.Env] = []
+        self._steps: list[FingerSteps | None] = []
         self._seeded: list[bool] = []
 
     def _build(self, seeds: list[int]) -> None:
@@ -40,6 +43,8 @@ class DmControlEnvs:
 
         if not self._envs:
             self._envs = [make_single_env(f"dmc/{self.task}", seed) for seed in seeds]
+            fast = self.task in FINGER_TASKS
+            self._steps = [FingerSteps(env) if fast else None for env in self._envs]
             self._seeded = [False] * len(seeds)
         elif len(seeds) != len(self._envs):
             raise ValueError(
@@ -63,20 +68,20 @@ class DmControlEnvs:
         reward = np.zeros(len(seeds))
         terminated = np.zeros(len(seeds), bool)
         truncated = np.zeros(len(seeds), bool)
-        for row, env in enumerate(self._envs):
+        for row, (env, steps) in enumerate(zip(self._envs, self._steps, strict=True)):
             if resets[row]:
-                if self._seeded[row]:
-                    first, _ = env.reset()
-                else:
-                    first, _ = env.reset(seed=int(seeds[row]))
-                    self._seeded[row] = True
+                first = self._reset(row, int(seeds[row]))
                 obs.append(first)
                 final.append(first)
                 continue
-            last, r, term, trunc, _ = env.step(actions[row].astype(np.float32))
+            action = actions[row].astype(np.float32)
+            if steps is None:
+                last, r, term, trunc, _ = env.step(action)
+            else:
+                last, r, term, trunc = steps.step(action)
             reward[row], terminated[row], truncated[row] = r, term, trunc
             final.append(last)
-            obs.append(env.reset()[0] if term or trunc else last)
+            obs.append(self._reset(row, int(seeds[row])) if term or trunc else last)
         return (
             np.asarray(obs, np.float64).reshape(len(seeds), -1),
             reward,
@@ -85,11 +90,23 @@ class DmControlEnvs:
             np.asarray(final, np.float64).reshape(len(seeds), -1),
         )
 
+    def _reset(self, row: int, seed: int) -> np.ndarray:
+        """Start row `row`'s env's next episode (its first with `seed`); return its observation."""
+        if self._seeded[row]:
+            first, _ = self._envs[row].reset()
+        else:
+            first, _ = self._envs[row].reset(seed=seed)
+            self._seeded[row] = True
+        steps = self._steps[row]
+        if steps is not None:
+            steps.started()
+        return first
+
     def close(self) -> None:
         """Close every env."""
         for env in self._envs:
             env.close()
-        self._envs, self._seeded = [], []
+        self._envs, self._steps, self._seeded = [], [], []
 
 
 class DmControlPool:
