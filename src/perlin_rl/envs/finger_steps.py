@@ -6,9 +6,8 @@ of the sensors, which cost several times the MuJoCo step itself. `FingerSteps` t
 same step on the same env: dm_control's `before_step` and legacy `Physics.step` (the same
 MuJoCo calls, and its check of MuJoCo's warnings), then the task's observation and reward read
 from the sensor data by precomputed addresses, with the same numpy operations, so every number
-is the gymnasium env's bit for bit. Resets
-stay the gymnasium env's (dm_control's random joint angles and targets, from its own
-RandomState).
+is the gymnasium env's bit for bit. Resets stay the gymnasium env's (dm_control's random joint
+angles and targets, from its own RandomState).
 """
 
 from __future__ import annotations
