@@ -232,6 +232,9 @@ def test_an_interrupted_engine_sends_the_calls_that_ended(monkeypatch: pytest.Mo
     assert started == [done, [f"{ENV}:perlin:1", f"{ENV}:white:1"]]
     says = [message[1] for message in sent if message[0] == "say"]
     assert says[-1].startswith(f"jax: {ENV} call 1/2: 2/4 runs done, ")
+    # A call's line comes before its runs: the driver stops reading at the last run.
+    kinds = [message[0] for message in sent]
+    assert kinds[-4:] == ["say", "done", "done", "start"]
 
 
 @pytest.mark.slow

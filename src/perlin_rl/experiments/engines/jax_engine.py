@@ -250,12 +250,13 @@ def _train_program(
         wall, last = (now - last) / len(lanes), now
         steps = len(lanes) * float(np.max(np.asarray(evaluations.timestep)[:, -1]))
         rate, started, call = steps / max(now - started, 1e-9), now, call + 1
-        for lane, (noise, seed) in enumerate(lanes):
-            run_id = run_ids.get((names[noise], seeds[seed]))
-            if run_id is not None:
-                one = type(evaluations)(*(x[lane] for x in evaluations))
-                send(("done", run_id, lane_records(one, config.eval_episodes), wall))
-                progress["done"] += 1
+        kept = [
+            (lane, run_ids[names[noise], seeds[seed]])
+            for lane, (noise, seed) in enumerate(lanes)
+            if (names[noise], seeds[seed]) in run_ids
+        ]
+        progress["done"] += len(kept)
+        # The call's line goes before its runs: the driver stops reading once every run is back.
         send(
             (
                 "say",
@@ -263,6 +264,9 @@ def _train_program(
                 f"done, {rate:,.0f} steps/s",
             )
         )
+        for lane, run_id in kept:
+            one = type(evaluations)(*(x[lane] for x in evaluations))
+            send(("done", run_id, lane_records(one, config.eval_episodes), wall))
         if call < calls:
             start(call)
 
