@@ -183,6 +183,31 @@ def test_the_pools_build_time_is_counted_once_per_pool() -> None:
     assert built == [2, 3] and env.build_seconds > first
 
 
+def test_a_fresh_start_closes_the_pools_it_drops() -> None:
+    closed: list[int] = []
+
+    class ClosingPool(DmcPool):
+        def close(self) -> None:
+            closed.append(self.n)
+
+    size, low, high = dmc_spaces("cartpole-swingup")
+    env = HostEnv(
+        lambda seeds: ClosingPool("cartpole-swingup", seeds),
+        size,
+        low,
+        high,
+        "dmc/cartpole-swingup",
+    )
+    env._host_reset(DEVICE_0, np.zeros((2, 2), np.uint32))
+    env._host_reset(np.ones(3, np.int32), np.zeros((3, 2), np.uint32))
+    assert closed == []
+    # dm_control's pools hold worker processes: the env outlives its program, they must not.
+    env.fresh()
+    assert sorted(closed) == [2, 3]
+    env.fresh()
+    assert sorted(closed) == [2, 3]
+
+
 _TRAIN_ON_DEVICES = """
 import os, sys
 os.environ["XLA_FLAGS"] = "--xla_force_host_platform_device_count=" + sys.argv[2]

@@ -101,10 +101,19 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
         return self.twin()
 
     def fresh(self) -> None:
-        """Drop the pools, so that the next resets build them for their batch (a new call)."""
+        """Close the pools, so that the next resets build them for their batch (a new call).
+
+        A pool with worker processes (dm_control's) ends them here: the env outlives its
+        program (XLA's callbacks hold it), its workers and their memory must not.
+        """
         with self._lock:
+            pools = list(self._pools.values())
             self._pools.clear()
             self._elapsed.clear()
+        for pool in pools:
+            close = getattr(pool, "close", None)
+            if close is not None:
+                close()
 
     @property
     def default_params(self) -> HostEnvParams:

@@ -348,6 +348,8 @@ def train_many(
         if on_part is not None:
             on_part(done, parts[-1])
     finished, cpu = time.perf_counter(), time.process_time() - cpu
+    for env in host_envs:
+        env.fresh()  # the last call's pools end with the program, not with the process
     by_lane = Evaluation(*(np.concatenate(field) for field in zip(*parts, strict=True)))
     order = np.argsort([n * len(seeds) + s for n, s in lanes])
     shape = (len(noises), len(seeds))
