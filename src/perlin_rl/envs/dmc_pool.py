@@ -136,3 +136,7 @@ class DmcPool:
             fresh, _ = self._pool.reset(done.astype(np.int32))
             out[done] = self._flat(fresh)
         return out, np.asarray(reward, np.float64), terminated, truncated, final
+
+    def close(self) -> None:
+        """End envpool's envs and their threads."""
+        self._pool.close()

@@ -29,9 +29,9 @@ from perlin_rl.jax.base import device_index
 from perlin_rl.jax.envs.host_physics import calling_device, device_share
 
 HostPool = Any
-"""A batched host simulator with `reset() -> obs` and `step(actions) -> (obs, reward,
-terminated, truncated, final_obs)` over `n` envs (`perlin_rl.envs.dmc_pool.DmcPool`,
-`perlin_rl.envs.dm_control_pool.DmControlPool`)."""
+"""A batched host simulator with `reset() -> obs`, `step(actions) -> (obs, reward,
+terminated, truncated, final_obs)` and `close()` over `n` envs
+(`perlin_rl.envs.dmc_pool.DmcPool`, `perlin_rl.envs.dm_control_pool.DmControlPool`)."""
 
 
 @struct.dataclass
@@ -103,17 +103,15 @@ class HostEnv(environment.Environment[HostEnvState, HostEnvParams]):
     def fresh(self) -> None:
         """Close the pools, so that the next resets build them for their batch (a new call).
 
-        A pool with worker processes (dm_control's) ends them here: the env outlives its
-        program (XLA's callbacks hold it), its workers and their memory must not.
+        Each pool ends its envs here (dm_control's their worker processes): the env outlives
+        its program (XLA's callbacks hold it), its envs and their memory must not.
         """
         with self._lock:
             pools = list(self._pools.values())
             self._pools.clear()
             self._elapsed.clear()
         for pool in pools:
-            close = getattr(pool, "close", None)
-            if close is not None:
-                close()
+            pool.close()
 
     @property
     def default_params(self) -> HostEnvParams:
